@@ -1,0 +1,7 @@
+# Google Benchmark programs (not tests): timing belongs here, not in assertions.
+file(GLOB ECODRIVE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${ECODRIVE_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE ecodrive_sil benchmark::benchmark)
+endforeach()

@@ -1,0 +1,24 @@
+# GoogleTest suite. Each subfolder (models, qp, mpc, game, hal, sil, ...) adds its own test
+# executables with ecodrive_add_gtest().
+include(GoogleTest)
+
+# ecodrive_add_gtest(<name> SOURCES <files...> [LIBS <targets...>]): one test executable,
+# registered with ctest test-by-test.
+function(ecodrive_add_gtest name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${ECODRIVE_HOST_WARNINGS})
+  # Tests may switch Eigen's runtime malloc guard on to prove a code path allocates nothing.
+  target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC
+    ECODRIVE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
+endfunction()
+
+file(GLOB children LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT children)
+foreach(child ${children})
+  if(IS_DIRECTORY ${child} AND EXISTS ${child}/CMakeLists.txt)
+    add_subdirectory(${child})
+  endif()
+endforeach()

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Install the Debian 12 packages a job needs, only those missing, and say what is installed.
+# Usage: tools/install_deps.sh GROUP...   (groups: build, plot, cross, vm, analysis)
+set -euo pipefail
+
+declare -A GROUP
+GROUP[build]="cmake ninja-build g++ libeigen3-dev googletest libgtest-dev libbenchmark-dev"
+GROUP[plot]="python3-numpy python3-matplotlib"
+GROUP[cross]="gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm binutils-arm-none-eabi"
+GROUP[vm]="qemu-system-x86 busybox-static cpio can-utils"
+GROUP[analysis]="cppcheck clang-tidy clang libclang-rt-14-dev"
+
+want=()
+for g in "$@"; do
+  [[ -n "${GROUP[$g]:-}" ]] || { echo "install_deps: unknown group '$g'" >&2; exit 2; }
+  for p in ${GROUP[$g]}; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || want+=("$p")
+  done
+done
+if [[ ${#want[@]} -eq 0 ]]; then
+  exit 0
+fi
+echo "install_deps: installing missing Debian packages: ${want[*]}"
+SUDO=""
+[[ $(id -u) -eq 0 ]] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${want[@]}" >/dev/null
+echo "install_deps: done"
