@@ -61,6 +61,8 @@ struct MpcParams {
   double slack_quadratic = 500.0;  ///< quadratic weight of the shared safety slack
   double delta_s_m = 0.0;      ///< delta_s of eqn subset_roles
   double eta = 0.03;           ///< chance-constraint level of eqn mpc_discrete
+  double fallback_accel = -2.0;  ///< command when no QP solution and no plan is left [m/s^2]
+  int max_qp_iterations = 100;   ///< QP iteration cap: bounds the step's worst-case time
 };
 
 /// Leader-follower game of the cut-in vehicle (table tab:game_param, PARAMETERS.md).
@@ -76,6 +78,8 @@ struct GameParams {
   double omega[6] = {400.0, 5.0, 1.0, 40.0, 40.0, 0.1};  ///< reward weights
   double replan_period_s = 0.5; ///< the game is re-solved at 2 Hz
   double lane_done_m = 1.0;     ///< delta_l: cut-in finished when |l - l_target| < delta_l
+  double follower_rel_tol = 1.0e-7;  ///< relative tolerance of the follower's optimal set U_f*
+  double lane_keep_tol_m = 0.5;  ///< cut-in counts as in a lane while |l - lane centre| < this
 };
 
 /// Role estimator (eqn role_prop_update): process-noise covariance W and the probability floor.
@@ -83,6 +87,12 @@ struct EstimatorParams {
   double w_diag[3] = {0.002, 0.001, 0.0002};  ///< W on [s, v, l]
   double probability_floor = 1.0e-6;          ///< no role's probability drops below this
   double prior_leader = 0.5;                  ///< P(leader) before any observation
+};
+
+/// Which tracked object the controller treats as the potential cut-in vehicle (docs/cutin.md).
+struct CutinParams {
+  double look_behind_m = 10.0;  ///< candidate may be this far behind the ego (s_c - s_0 >= -look_behind)
+  double look_ahead_m = 60.0;   ///< ... and at most this far ahead
 };
 
 /// Everything the models, baselines and controllers need, in one value.
@@ -93,6 +103,7 @@ struct ModelParams {
   MpcParams mpc{};
   GameParams game{};
   EstimatorParams estimator{};
+  CutinParams cutin{};
 };
 
 /// Preset `paper_fit` (PARAMETERS.md): the values that reproduce the paper's tables.

@@ -1,0 +1,106 @@
+#pragma once
+// The 10 Hz control step of the ego vehicle (Algorithm alg:eco_driving) and its two baselines:
+// OVM (eqn OVM) and the eco-driving MPC that ignores cut-in vehicles. One static Controller value
+// holds every workspace; controller_step() reads the observed traffic and returns the command.
+
+#include <cstdint>
+
+#include "ecodrive/game/game.hpp"
+#include "ecodrive/mpc.hpp"
+#include "ecodrive/params.hpp"
+#include "ecodrive/role_estimator.hpp"
+#include "ecodrive/vehicle.hpp"
+
+namespace ecodrive {
+
+/// Most tracked objects the controller considers (sensor-fusion object list).
+inline constexpr int kMaxObjects = 8;
+
+/// Which controller drives the ego.
+enum class ControllerKind : std::uint8_t {
+  kOvm = 0,          ///< optimal velocity model baseline (eqn OVM)
+  kEcoBaseline = 1,  ///< eco-driving MPC on the current predecessor only
+  kCutinAware = 2,   ///< Algorithm alg:eco_driving (game-based prediction of the cut-in vehicle)
+};
+
+/// What the command came from (reported on CAN).
+enum class ControlMode : std::uint8_t {
+  kOvm = 0,          ///< OVM baseline
+  kEcoNoCutin = 1,   ///< MPC with the current predecessor (Sigma empty or baseline)
+  kEcoCutin = 2,     ///< MPC with the fused cut-in prediction (Sigma not empty)
+  kFallback = 3,     ///< QP failed: shifted previous plan or gentle braking
+};
+
+/// Static configuration of the controller.
+struct ControllerConfig {
+  ModelParams params = paper_fit();
+  ControllerKind kind = ControllerKind::kEcoBaseline;
+  int mpc_delay_steps = 6;  ///< q the MPC assumes (0 for "delay not considered")
+};
+
+/// One tracked object as the controller sees it (absolute positions in the ego's road frame).
+struct TrackedObject {
+  VehicleState x{};
+  std::uint8_t id = 0;
+  bool valid = false;
+};
+
+/// Inputs of one control step.
+struct ControllerInput {
+  double t_s = 0.0;                    ///< time since start [s]
+  VehicleState ego{};                  ///< ego state [s, v, l]
+  TrackedObject objects[kMaxObjects];  ///< other vehicles
+  int n_objects = 0;
+};
+
+/// Outputs of one control step.
+struct ControllerOutput {
+  double accel_command = 0.0;       ///< a_d(t)
+  double powertrain_command = 0.0;  ///< u_s(t) = rho(v) + a_d(t) (eqn ucomp_ftil)
+  ControlMode mode = ControlMode::kOvm;
+  double p_leader = 0.5;            ///< P(cut-in vehicle is the leader) (eqn role_prop_update)
+  bool cutin_predicted = false;     ///< Sigma not empty (eqn subset_roles)
+  std::uint8_t sigma_mask = 0;      ///< bit 0: leader in Sigma, bit 1: follower in Sigma
+  int predecessor_id = -1;          ///< id of the current predecessor, -1 if none
+  int cutin_id = -1;                ///< id of the potential cut-in vehicle, -1 if none
+  qp::Result qp_nocutin{};          ///< first MPC solve (Algorithm line 3)
+  qp::Result qp_cutin{};            ///< second MPC solve (Algorithm line 10), if run
+  MpcFallback fallback = MpcFallback::kNone;
+};
+
+/// What the controller tracks about the potential cut-in vehicle between steps.
+struct CutinTracker {
+  int id = -1;                       ///< tracked id of the candidate, -1 if none
+  VehicleState previous{};           ///< its state at the previous step
+  bool have_previous = false;        ///< previous is from the step before this one
+  RoleBelief belief{};               ///< P(sigma | xi(t)) (eqn role_prop_update)
+  game::GameSolution game{};         ///< latest 2 Hz game solve
+  double game_time_s = 0.0;          ///< when `game` was solved
+  VehicleState trajectory[2][kMpcHorizon + 1]{};  ///< predicted cut-in states per role
+  int k_cross[2] = {-1, -1};         ///< crossing step per role (eqn crossing_step)
+};
+
+/// The controller's state across steps: configuration, MPC workspace, delay history.
+struct Controller {
+  ControllerConfig config{};
+  MpcController mpc{};
+  DelayLine<kMaxDelaySteps> past_accel{};  ///< a_d(t-q..t-1), the commands still in the powertrain
+  MpcTargets targets{};                    ///< scratch: predecessor predictions of this step
+  MpcEgo mpc_ego{};                        ///< scratch: ego state and delay history of this step
+  MpcOutput plan_nocutin{};                ///< plan of the no-cut-in solve (Algorithm line 3)
+  MpcOutput plan_cutin{};                  ///< plan of the cut-in solve (Algorithm line 10)
+  CutinTracker cutin{};                    ///< cut-in candidate, role belief, game solution
+  game::GameWorkspace game_ws{};           ///< workspace of the leader-follower game
+  bool ready = false;
+};
+
+/// Configure the controller (assembles and factors the MPC QP). False on invalid configuration.
+bool controller_init(Controller& c, const ControllerConfig& config);
+
+/// One 10 Hz step (Algorithm alg:eco_driving for kCutinAware; its steps 2, 7, 11 for the baseline).
+void controller_step(Controller& c, const ControllerInput& in, ControllerOutput& out);
+
+/// Index of the preceding vehicle of `self` among `objects` (eqn determine_preceding_vehicle), -1 if none.
+int find_predecessor(const Geometry& g, const VehicleState& self, const TrackedObject* objects, int n);
+
+}  // namespace ecodrive

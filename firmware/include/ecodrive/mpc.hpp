@@ -1,0 +1,121 @@
+#pragma once
+// Delay-compensated eco-driving MPC (eqn mpc_discrete), condensed to a dense QP of compile-time
+// maximum size and solved with ecodrive's own active-set solver.
+//
+// Decision variables: the free accelerations a(q..N-1|t) (the first q are the commands already
+// in the powertrain delay line, eqn mpc_discrete last line) and one shared slack eps >= 0 of the
+// safety rows. H and A depend only on the parameters and q, so they are assembled and factored
+// once in mpc_configure(); each step only rewrites f and the bounds (mpc_solve()).
+//
+// The predecessor enters through MpcTargets: a set of weighted predictions (the expectation of
+// eqn mpc_discrete over the cut-in vehicle's roles) and, per prediction, whether its safety rows
+// are enforced (the chance constraint: only roles whose total probability <= eta may be dropped).
+// Safety rows of different predictions share their left-hand side, so they are merged into one
+// row per step with the tightest bound: adding a role adds a bound, never a row.
+
+#include <cstdint>
+
+#include "ecodrive/params.hpp"
+#include "ecodrive/qp/dense_qp.hpp"
+
+namespace ecodrive {
+
+/// MPC horizon N (table tab:mpc_param), fixed at compile time.
+inline constexpr int kMpcHorizon = 50;
+/// QP variables: N accelerations at most (q = 0) plus the shared safety slack.
+inline constexpr int kMpcMaxVars = kMpcHorizon + 1;
+/// QP rows: speed limits, two power-limit lines and the merged safety rows, N each at most.
+inline constexpr int kMpcMaxRows = 4 * kMpcHorizon;
+/// Most predecessor predictions one solve weighs (current predecessor, cut-in as leader / follower).
+inline constexpr int kMaxPredictions = 3;
+
+/// The condensed QP of the MPC.
+using MpcQp = qp::Problem<kMpcMaxVars, kMpcMaxRows>;
+/// Solver workspace of the MPC QP.
+using MpcQpWorkspace = qp::Workspace<kMpcMaxVars, kMpcMaxRows>;
+
+/// Predicted predecessor positions s^P(k|t), k = 0..N (eqn prediction_no_cut_in,
+/// fused_prediction); `present` false means nobody is ahead (no cost term, no safety row).
+struct PredecessorPrediction {
+  double s[kMpcHorizon + 1] = {};  ///< longitudinal position [m]
+  double v[kMpcHorizon + 1] = {};  ///< longitudinal speed [m/s] (for logs and fusion)
+  bool present = false;            ///< a predecessor exists over the horizon
+};
+
+/// The predecessor side of one MPC solve: weighted predictions and which are safety-enforced.
+struct MpcTargets {
+  PredecessorPrediction prediction[kMaxPredictions];
+  double probability[kMaxPredictions] = {};   ///< weights of the expected cost (sum to 1)
+  bool enforce_safety[kMaxPredictions] = {};  ///< safety rows kept for this prediction
+  int count = 0;                              ///< predictions in use
+};
+
+/// Constant-speed prediction of the current predecessor (eqn prediction_no_cut_in).
+void predict_constant_speed(PredecessorPrediction& out, double s0, double v0, double dt_s);
+
+/// Row/column layout of the condensed QP for a given delay q.
+struct MpcLayout {
+  int q = 0;            ///< delay steps assumed by the MPC
+  int n_free = 0;       ///< free accelerations a(q..N-1)
+  int slack = 0;        ///< index of the shared safety slack
+  int n = 0;            ///< QP variables
+  int speed_row = 0;    ///< first speed-limit row (k = q+1..N)
+  int power1_row = 0;   ///< first row of a <= m1 v + b1 (j = q..N-1)
+  int power2_row = 0;   ///< first row of a <= m2 v + b2
+  int safety_row = 0;   ///< first merged safety row (k = q+1..N)
+  int m = 0;            ///< QP rows
+};
+
+/// Why the MPC's command did not come from an optimal QP solution.
+enum class MpcFallback : std::uint8_t {
+  kNone = 0,           ///< optimal QP solution applied
+  kSolverFailed = 1,   ///< QP not optimal: previous plan shifted, or gentle braking
+  kNotConfigured = 2,  ///< mpc_configure failed or was not called
+};
+
+/// Everything one configured MPC needs across steps (static storage: tens of kilobytes).
+struct MpcController {
+  MpcParams params{};
+  SaturationParams saturation{};
+  Geometry geometry{};
+  MpcLayout layout{};
+  MpcQp qp{};
+  MpcQpWorkspace ws{};
+  qp::Settings settings{};
+  /// Condensation: v(k) and s(k)+tau*v(k), s(k)+tau_min*v(k) as linear maps of the free
+  /// accelerations (row k-1 for k = 1..N, column j for a(q+j)).
+  Eigen::Matrix<double, kMpcHorizon, kMpcHorizon> gv;
+  Eigen::Matrix<double, kMpcHorizon, kMpcHorizon> gy;
+  double plan[kMpcHorizon] = {};  ///< last optimal a(0..N-1|t), for the fallback
+  int plan_age = -1;              ///< steps since `plan` was computed (-1: none)
+  bool configured = false;
+};
+
+/// Ego side of one MPC step.
+struct MpcEgo {
+  double s = 0.0;                  ///< s^0(t)
+  double v = 0.0;                  ///< v^0(t)
+  double past_accel[kMpcHorizon] = {};  ///< a_d(t-q..t-1): the commands in the delay line, oldest first
+};
+
+/// Result of one MPC step: the command a_d(t) = a(q|t) and the plan.
+struct MpcOutput {
+  qp::Result qp{};                  ///< solver status and iterations
+  double accel_command = 0.0;       ///< a_d(t) to apply (eqn mpc_discrete, last sentence)
+  double slack = 0.0;               ///< safety slack used (0 when the hard problem is feasible)
+  MpcFallback fallback = MpcFallback::kNotConfigured;
+  double a[kMpcHorizon] = {};       ///< planned a(k|t), k = 0..N-1
+  double s[kMpcHorizon + 1] = {};   ///< planned s^0(k|t)
+  double v[kMpcHorizon + 1] = {};   ///< planned v^0(k|t)
+};
+
+/// Assemble and factor the QP for delay q (0 <= q < N). Returns false on invalid parameters
+/// or when the solver rejects H (then every mpc_solve reports kNotConfigured).
+bool mpc_configure(MpcController& mpc, const MpcParams& params, const SaturationParams& sat,
+                   const Geometry& geometry, int q);
+
+/// One MPC step (eqn mpc_discrete): rewrite f and the bounds for the ego state and the targets,
+/// solve (warm start), and return the command and the plan.
+void mpc_solve(MpcController& mpc, const MpcEgo& ego, const MpcTargets& targets, MpcOutput& out);
+
+}  // namespace ecodrive

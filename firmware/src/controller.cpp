@@ -1,0 +1,229 @@
+// The 10 Hz control step (Algorithm alg:eco_driving) and the baselines.
+#include "ecodrive/controller.hpp"
+
+#include "ecodrive/cutin_prediction.hpp"
+#include "ecodrive/ovm.hpp"
+#include "ecodrive/profile.hpp"
+
+namespace ecodrive {
+namespace {
+
+constexpr game::Role kRoles[2] = {game::Role::kLeader, game::Role::kFollower};
+
+// Game solves happen at the 2 Hz instants t = 0, 0.5, 1.0, ... (same grid as the cut-in agent).
+bool is_game_instant(const ModelParams& p, double t_s) {
+  const double ratio = t_s / p.game.replan_period_s;
+  const double nearest = static_cast<double>(static_cast<long>(ratio + 0.5));
+  const double err = (ratio - nearest) * p.game.replan_period_s;
+  return (err < 1e-6) && (err > -1e-6);
+}
+
+// Algorithm lines 4-6 for the candidate at objects[cand]: role estimation, the 2 Hz game,
+// role-conditioned predictions and crossing steps.
+void track_cutin(Controller& c, const ControllerInput& in, int cand, int pred) {
+  const ModelParams& p = c.config.params;
+  CutinTracker& tr = c.cutin;
+  const TrackedObject& obj = in.objects[cand];
+  if (static_cast<int>(obj.id) != tr.id) {
+    // A new candidate: fresh belief, no history.
+    tr = CutinTracker{};
+    tr.id = static_cast<int>(obj.id);
+    static_cast<void>(belief_reset(tr.belief, p.estimator));
+  }
+
+  // Line 4: Bayes update with the residual of last step's prediction per role (eqn
+  // prediction_residue): each role's held action (first action of the latest game solve).
+  ECODRIVE_PROFILE_BEGIN(kEstimator);
+  if (tr.have_previous && tr.game.status == game::GameStatus::kOk) {
+    VehicleState predicted[2];
+    for (const game::Role r : kRoles) {
+      predicted[game::role_index(r)] = game::step_with_action(
+          p.game, p.geometry, game::cutin_action(tr.game, r, 0), tr.previous, p.mpc.dt_s);
+    }
+    static_cast<void>(belief_update(tr.belief, p.estimator, obj.x, predicted));
+  }
+  ECODRIVE_PROFILE_END(kEstimator);
+
+  // The game at its 2 Hz instants (or when no solution exists yet), from the observed scene.
+  if (is_game_instant(p, in.t_s) || tr.game.status != game::GameStatus::kOk) {
+    ECODRIVE_PROFILE_BEGIN(kGame);
+    game::GameScene scene{};
+    scene.ego = in.ego;
+    scene.cutin = obj.x;
+    const int ahead_of_cutin = find_predecessor(p.geometry, obj.x, in.objects, in.n_objects);
+    for (const int idx : {pred, ahead_of_cutin}) {
+      if (idx >= 0 && idx != cand && scene.n_traffic < game::kMaxTraffic) {
+        scene.traffic[scene.n_traffic++] = in.objects[idx].x;
+      }
+    }
+    static_cast<void>(game::solve_game(p.game, p.geometry, scene, c.game_ws, tr.game));
+    tr.game_time_s = in.t_s;
+    ECODRIVE_PROFILE_END(kGame);
+  }
+  tr.previous = obj.x;
+  tr.have_previous = true;
+
+  // Line 5-6: predictions per role (eqn cut_in_prediction_prob) and crossing steps.
+  for (const game::Role r : kRoles) {
+    const int i = game::role_index(r);
+    if (tr.game.status == game::GameStatus::kOk) {
+      predict_role_trajectory(p, tr.game, r, obj.x, in.t_s - tr.game_time_s, tr.trajectory[i]);
+      tr.k_cross[i] = crossing_step(p.geometry, tr.trajectory[i], in.ego.l);
+    } else {
+      tr.k_cross[i] = -1;
+    }
+  }
+}
+
+// Algorithm lines 6-10: Sigma, the fused predictions, and the second MPC solve when Sigma is
+// not empty. Returns true (and the command) when the second solve ran.
+bool solve_with_cutin(Controller& c, ControllerOutput& out, double& a_d) {
+  const ModelParams& p = c.config.params;
+  CutinTracker& tr = c.cutin;
+  const MpcOutput& nc = c.plan_nocutin;
+  double prob[2];
+  std::uint8_t sigma = 0U;
+  for (const game::Role r : kRoles) {
+    const int i = game::role_index(r);
+    prob[i] = probability(tr.belief, r);
+    if (cuts_in_front(tr.trajectory[i], nc.s, tr.k_cross[i], p.mpc.delta_s_m)) {
+      sigma = static_cast<std::uint8_t>(sigma | (1U << static_cast<unsigned>(i)));
+    }
+  }
+  out.p_leader = prob[game::role_index(game::Role::kLeader)];
+  out.sigma_mask = sigma;
+  out.cutin_predicted = (sigma != 0U);
+  if (sigma == 0U) { return false; }  // line 8: every future cuts in behind: skip the vehicle
+
+  // Line 10: roles in Sigma get the fused prediction, the others keep the current predecessor;
+  // expected cost over both roles, safety rows per the chance constraint.
+  MpcTargets& t = c.targets;
+  const PredecessorPrediction nocutin = t.prediction[0];
+  t = MpcTargets{};
+  t.count = 2;
+  for (const game::Role r : kRoles) {
+    const int i = game::role_index(r);
+    t.probability[i] = prob[i];
+    if ((sigma & (1U << static_cast<unsigned>(i))) != 0U) {
+      fuse_prediction(nocutin, tr.trajectory[i], tr.k_cross[i], t.prediction[i]);
+    } else {
+      t.prediction[i] = nocutin;
+    }
+  }
+  select_enforced_roles(t.probability, t.count, p.mpc.eta, t.enforce_safety);
+  ECODRIVE_PROFILE_BEGIN(kQpSolve1);
+  mpc_solve(c.mpc, c.mpc_ego, t, c.plan_cutin);
+  ECODRIVE_PROFILE_END(kQpSolve1);
+  out.qp_cutin = c.plan_cutin.qp;
+  out.fallback = c.plan_cutin.fallback;
+  a_d = c.plan_cutin.accel_command;
+  out.mode = (c.plan_cutin.fallback == MpcFallback::kNone) ? ControlMode::kEcoCutin : ControlMode::kFallback;
+  return true;
+}
+
+}  // namespace
+
+int find_predecessor(const Geometry& g, const VehicleState& self, const TrackedObject* objects, int n) {
+  int best = -1;
+  double best_gap = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const TrackedObject& o = objects[i];
+    if (!o.valid) { continue; }
+    const double gap = o.x.s - self.s - g.length_m;
+    const double dl = o.x.l - self.l;
+    const bool same_lane = (dl <= g.width_m) && (dl >= -g.width_m);
+    if (gap >= 0.0 && same_lane && (best < 0 || gap < best_gap)) {
+      best = i;
+      best_gap = gap;
+    }
+  }
+  return best;
+}
+
+bool controller_init(Controller& c, const ControllerConfig& config) {
+  c.config = config;
+  c.ready = false;
+  c.cutin = CutinTracker{};
+  const ModelParams& p = config.params;
+  if (config.mpc_delay_steps < 0 || config.mpc_delay_steps > static_cast<int>(kMaxDelaySteps)) {
+    return false;
+  }
+  // Before t = 0 the powertrain holds u = rho(v0), i.e. a_d = 0 (PARAMETERS.md).
+  if (!c.past_accel.reset(static_cast<std::size_t>(config.mpc_delay_steps), 0.0)) { return false; }
+  if (config.kind != ControllerKind::kOvm) {
+    if (!mpc_configure(c.mpc, p.mpc, p.powertrain.saturation, p.geometry, config.mpc_delay_steps)) {
+      return false;
+    }
+  }
+  if (belief_reset(c.cutin.belief, p.estimator) != EstimatorStatus::kOk) { return false; }
+  c.ready = true;
+  return true;
+}
+
+void controller_step(Controller& c, const ControllerInput& in, ControllerOutput& out) {
+  ECODRIVE_PROFILE_BEGIN(kStep);
+  out = ControllerOutput{};
+  const ModelParams& p = c.config.params;
+
+  // Algorithm line 2: the current (non-cut-in) predecessor (eqn determine_preceding_vehicle).
+  const int pred = find_predecessor(p.geometry, in.ego, in.objects, in.n_objects);
+  out.predecessor_id = (pred >= 0) ? static_cast<int>(in.objects[pred].id) : -1;
+
+  double a_d = 0.0;
+  if (!c.ready) {
+    a_d = p.mpc.fallback_accel;
+    out.mode = ControlMode::kFallback;
+    out.fallback = MpcFallback::kNotConfigured;
+  } else if (c.config.kind == ControllerKind::kOvm) {
+    // OVM baseline (eqn OVM); with nobody ahead it drives towards v_max.
+    const double h = (pred >= 0) ? in.objects[pred].x.s - in.ego.s - p.geometry.length_m : 1.0e9;
+    const double vp = (pred >= 0) ? in.objects[pred].x.v : p.ovm.v_max;
+    a_d = ovm_accel(p.ovm, h, in.ego.v, vp);
+    out.mode = ControlMode::kOvm;
+  } else {
+    // Algorithm lines 2-3: MPC on the constant-speed prediction of the current predecessor
+    // (eqn prediction_no_cut_in).
+    ECODRIVE_PROFILE_BEGIN(kMpcBuild);
+    MpcTargets& targets = c.targets;
+    targets = MpcTargets{};
+    targets.count = 1;
+    targets.probability[0] = 1.0;
+    targets.enforce_safety[0] = true;
+    if (pred >= 0) {
+      predict_constant_speed(targets.prediction[0], in.objects[pred].x.s, in.objects[pred].x.v, p.mpc.dt_s);
+    }
+    MpcEgo& ego = c.mpc_ego;
+    ego.s = in.ego.s;
+    ego.v = in.ego.v;
+    const int q = static_cast<int>(c.past_accel.length());
+    for (int i = 0; i < q; ++i) { ego.past_accel[i] = c.past_accel.pending(static_cast<std::size_t>(i)); }
+    ECODRIVE_PROFILE_END(kMpcBuild);
+    ECODRIVE_PROFILE_BEGIN(kQpSolve0);
+    mpc_solve(c.mpc, ego, targets, c.plan_nocutin);
+    ECODRIVE_PROFILE_END(kQpSolve0);
+    out.qp_nocutin = c.plan_nocutin.qp;
+    out.fallback = c.plan_nocutin.fallback;
+    a_d = c.plan_nocutin.accel_command;
+    out.mode = (c.plan_nocutin.fallback == MpcFallback::kNone) ? ControlMode::kEcoNoCutin : ControlMode::kFallback;
+
+    // Algorithm lines 4-11: only the proposed controller looks at the cut-in candidate.
+    const int cand = (c.config.kind == ControllerKind::kCutinAware)
+                         ? find_cutin_candidate(p, in.ego, in.objects, in.n_objects)
+                         : -1;
+    if (cand >= 0) {
+      out.cutin_id = static_cast<int>(in.objects[cand].id);
+      track_cutin(c, in, cand, pred);
+      static_cast<void>(solve_with_cutin(c, out, a_d));
+    } else {
+      c.cutin.have_previous = false;
+    }
+  }
+
+  // Algorithm line 12: apply with compensation (eqn ucomp_ftil); remember a_d for the delay.
+  static_cast<void>(c.past_accel.shift(a_d));
+  out.accel_command = a_d;
+  out.powertrain_command = compensated_command(p.powertrain.resistance, in.ego.v, a_d);
+  ECODRIVE_PROFILE_END(kStep);
+}
+
+}  // namespace ecodrive

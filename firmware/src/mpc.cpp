@@ -1,0 +1,231 @@
+// Eco-driving MPC (eqn mpc_discrete): condensation, QP assembly, per-step bounds and solve.
+#include "ecodrive/mpc.hpp"
+
+#include <cmath>
+
+#include "ecodrive/vehicle.hpp"
+
+namespace ecodrive {
+namespace {
+
+constexpr double kInf = qp::kInf;
+
+// Known (delay-line) contribution of a(0..q-1) and the initial state to v(k) and s(k), k = 0..N.
+struct KnownTrajectory {
+  double v[kMpcHorizon + 1];
+  double s[kMpcHorizon + 1];
+};
+
+void known_trajectory(const MpcController& mpc, const MpcEgo& ego, KnownTrajectory& kt) {
+  const double dt = mpc.params.dt_s;
+  const int q = mpc.layout.q;
+  kt.v[0] = ego.v;
+  kt.s[0] = ego.s;
+  for (int k = 0; k < kMpcHorizon; ++k) {
+    const double a = (k < q) ? ego.past_accel[k] : 0.0;
+    kt.s[k + 1] = kt.s[k] + kt.v[k] * dt + 0.5 * a * dt * dt;
+    kt.v[k + 1] = kt.v[k] + a * dt;
+  }
+}
+
+MpcLayout make_layout(int q) {
+  MpcLayout l{};
+  l.q = q;
+  l.n_free = kMpcHorizon - q;
+  l.slack = l.n_free;
+  l.n = l.n_free + 1;
+  l.speed_row = 0;
+  l.power1_row = l.speed_row + l.n_free;
+  l.power2_row = l.power1_row + l.n_free;
+  l.safety_row = l.power2_row + l.n_free;
+  l.m = l.safety_row + l.n_free;
+  return l;
+}
+
+}  // namespace
+
+void predict_constant_speed(PredecessorPrediction& out, double s0, double v0, double dt_s) {
+  for (int k = 0; k <= kMpcHorizon; ++k) {
+    out.s[k] = s0 + v0 * dt_s * static_cast<double>(k);
+    out.v[k] = v0;
+  }
+  out.present = true;
+}
+
+bool mpc_configure(MpcController& mpc, const MpcParams& params, const SaturationParams& sat,
+                   const Geometry& geometry, int q) {
+  mpc.configured = false;
+  mpc.plan_age = -1;
+  if (q < 0 || q >= kMpcHorizon || !(params.dt_s > 0.0) || !(params.q_a > 0.0) ||
+      !(params.q_g >= 0.0) || !(params.slack_quadratic > 0.0) || !(params.slack_linear >= 0.0) ||
+      params.max_qp_iterations < 1) {
+    return false;
+  }
+  mpc.params = params;
+  mpc.saturation = sat;
+  mpc.geometry = geometry;
+  mpc.layout = make_layout(q);
+  mpc.settings = qp::Settings{};
+  mpc.settings.max_iterations = params.max_qp_iterations;
+  const MpcLayout& L = mpc.layout;
+  const double dt = params.dt_s;
+
+  // Condensation (eqn vehicle_kinematics summed): for k = 1..N and free a(q+j) with q+j < k,
+  //   dv(k)/da = dt,  ds(k)/da = dt^2 (k - (q+j) - 1/2).
+  mpc.gv.setZero();
+  mpc.gy.setZero();
+  for (int k = 1; k <= kMpcHorizon; ++k) {
+    for (int j = 0; j < L.n_free; ++j) {
+      const int i = q + j;
+      if (i < k) {
+        const double ds = dt * dt * (static_cast<double>(k - i) - 0.5);
+        mpc.gv(k - 1, j) = dt;
+        mpc.gy(k - 1, j) = ds + params.tau_s * dt;
+      }
+    }
+  }
+
+  MpcQp& p = mpc.qp;
+  p.n = L.n;
+  p.m = L.m;
+  p.H.setZero();
+  p.A.setZero();
+  // Cost: q_g sum_k (r(k) - y(k))^2 + q_a sum_j a(q+j)^2 + w1 eps + w2 eps^2, as 1/2 x'Hx + f'x.
+  for (int r = 0; r < L.n_free; ++r) {
+    for (int c = 0; c < L.n_free; ++c) {
+      double acc = 0.0;
+      for (int k = 0; k < kMpcHorizon; ++k) { acc += mpc.gy(k, r) * mpc.gy(k, c); }
+      p.H(r, c) = 2.0 * params.q_g * acc;
+    }
+    p.H(r, r) += 2.0 * params.q_a;
+  }
+  p.H(L.slack, L.slack) = 2.0 * params.slack_quadratic;
+
+  for (int j = 0; j < L.n_free; ++j) {
+    const int k = q + j + 1;  // speed and safety rows at k = q+1..N
+    for (int c = 0; c < L.n_free; ++c) {
+      p.A(L.speed_row + j, c) = mpc.gv(k - 1, c);
+      // s(k) + tau_min v(k): gy holds s + tau v; shift tau -> tau_min through gv.
+      p.A(L.safety_row + j, c) = mpc.gy(k - 1, c) + (params.tau_min_s - params.tau_s) * mpc.gv(k - 1, c);
+    }
+    p.A(L.safety_row + j, L.slack) = -1.0;  // soft: s + tau_min v - eps <= bound
+    // Power lines at the predicted speed v(q+j): a(q+j) - m v(q+j) <= b.
+    const int i = q + j;
+    for (int c = 0; c < L.n_free; ++c) {
+      const double dv = (i >= 1) ? mpc.gv(i - 1, c) : 0.0;
+      p.A(L.power1_row + j, c) = -sat.m1 * dv;
+      p.A(L.power2_row + j, c) = -sat.m2 * dv;
+    }
+    p.A(L.power1_row + j, j) += 1.0;
+    p.A(L.power2_row + j, j) += 1.0;
+  }
+  for (int j = 0; j < L.n_free; ++j) {
+    p.lb(j) = sat.u_min;
+    p.ub(j) = sat.u_max;
+  }
+  p.lb(L.slack) = 0.0;
+  p.ub(L.slack) = kInf;
+  p.f.setZero();
+  p.bl.setConstant(-kInf);
+  p.bu.setConstant(kInf);
+
+  if (qp::qp_setup(mpc.ws, p) != qp::Status::kOptimal) { return false; }
+  mpc.configured = true;
+  return true;
+}
+
+void mpc_solve(MpcController& mpc, const MpcEgo& ego, const MpcTargets& targets, MpcOutput& out) {
+  out = MpcOutput{};
+  if (!mpc.configured) {
+    out.fallback = MpcFallback::kNotConfigured;
+    out.accel_command = mpc.params.fallback_accel;
+    return;
+  }
+  const MpcParams& P = mpc.params;
+  const MpcLayout& L = mpc.layout;
+  const Geometry& G = mpc.geometry;
+  const double dt = P.dt_s;
+  MpcQp& p = mpc.qp;
+
+  KnownTrajectory kt{};
+  known_trajectory(mpc, ego, kt);
+
+  // Expected reference (eqn mpc_discrete cost): E[(h - H(v))^2] has the quadratic part of one
+  // prediction, so only the probability-weighted mean position enters f.
+  double ref[kMpcHorizon] = {};
+  double weight = 0.0;
+  for (int i = 0; i < targets.count; ++i) {
+    if (targets.prediction[i].present) { weight += targets.probability[i]; }
+  }
+  for (int k = 1; k <= kMpcHorizon; ++k) {
+    double s_mean = 0.0;
+    for (int i = 0; i < targets.count; ++i) {
+      if (targets.prediction[i].present) {
+        s_mean += targets.probability[i] * targets.prediction[i].s[k];
+      }
+    }
+    // r(k) - y_known(k), with r = s_P - L_veh - d; zero weight when nobody is ahead.
+    ref[k - 1] = (weight > 0.0)
+                     ? (s_mean / weight - G.length_m - P.d_m - (kt.s[k] + P.tau_s * kt.v[k]))
+                     : 0.0;
+  }
+  const double cost_weight = (weight > 0.0) ? 1.0 : 0.0;
+  for (int j = 0; j < L.n_free; ++j) {
+    double acc = 0.0;
+    for (int k = 0; k < kMpcHorizon; ++k) { acc += mpc.gy(k, j) * ref[k]; }
+    p.f(j) = -2.0 * P.q_g * cost_weight * acc;
+  }
+  p.f(L.slack) = P.slack_linear;
+
+  for (int j = 0; j < L.n_free; ++j) {
+    const int k = L.q + j + 1;
+    // Speed limits 0 <= v(k) <= v_max (eqn saturation_v).
+    p.bl(L.speed_row + j) = -kt.v[k];
+    p.bu(L.speed_row + j) = P.v_max - kt.v[k];
+    // Power lines at the predicted speed v(q+j) (eqn umax_def).
+    const double v_known = kt.v[L.q + j];
+    p.bu(L.power1_row + j) = mpc.saturation.b1 + mpc.saturation.m1 * v_known;
+    p.bu(L.power2_row + j) = mpc.saturation.b2 + mpc.saturation.m2 * v_known;
+    // Safety (eqn safety_ineq): s(k) + tau_min v(k) <= min_i s_P,i(k) - L - d_min - d_margin(k).
+    double bound = kInf;
+    for (int i = 0; i < targets.count; ++i) {
+      if (targets.enforce_safety[i] && targets.prediction[i].present) {
+        const double b = targets.prediction[i].s[k] - G.length_m - P.d_min_m -
+                         P.margin_rate * dt * static_cast<double>(k);
+        if (b < bound) { bound = b; }
+      }
+    }
+    p.bu(L.safety_row + j) = (bound < kInf) ? bound - (kt.s[k] + P.tau_min_s * kt.v[k]) : kInf;
+  }
+
+  out.qp = qp::qp_solve(mpc.ws, p, mpc.settings);
+  const bool ok = (out.qp.status == qp::Status::kOptimal);
+  if (ok) {
+    for (int k = 0; k < kMpcHorizon; ++k) {
+      out.a[k] = (k < L.q) ? ego.past_accel[k] : mpc.ws.x(k - L.q);
+      mpc.plan[k] = out.a[k];
+    }
+    mpc.plan_age = 0;
+    out.slack = mpc.ws.x(L.slack);
+    out.accel_command = out.a[L.q];
+    out.fallback = MpcFallback::kNone;
+  } else {
+    // Fallback: keep executing the last optimal plan, shifted by its age; once it runs out,
+    // brake gently (MpcParams::fallback_accel).
+    out.fallback = MpcFallback::kSolverFailed;
+    if (mpc.plan_age >= 0) { ++mpc.plan_age; }
+    const int idx = L.q + mpc.plan_age;
+    out.accel_command = (mpc.plan_age >= 0 && idx < kMpcHorizon) ? mpc.plan[idx] : P.fallback_accel;
+    for (int k = 0; k < kMpcHorizon; ++k) {
+      out.a[k] = (k < L.q) ? ego.past_accel[k] : out.accel_command;
+    }
+  }
+  out.s[0] = ego.s;
+  out.v[0] = ego.v;
+  for (int k = 0; k < kMpcHorizon; ++k) {
+    out.s[k + 1] = out.s[k] + out.v[k] * dt + 0.5 * out.a[k] * dt * dt;
+    out.v[k + 1] = out.v[k] + out.a[k] * dt;
+  }
+}
+
+}  // namespace ecodrive

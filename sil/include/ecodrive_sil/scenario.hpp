@@ -1,0 +1,75 @@
+#pragma once
+// Scenarios of the paper's simulation case study (table tab:scenario, PARAMETERS.md) and the
+// deterministic in-process closed loop that runs a controller on them.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ecodrive/controller.hpp"
+#include "ecodrive/params.hpp"
+
+namespace ecodrive::sil {
+
+/// Initial state of one surrounding vehicle.
+struct VehicleInit {
+  std::uint8_t id = 0;
+  VehicleState x{};
+};
+
+/// A closed-loop scenario: model parameters, horizon, the ego and the surrounding vehicles.
+struct Scenario {
+  std::string name = "no_cutin";
+  ModelParams params = paper_fit();
+  double dt_s = 0.1;               ///< simulation step
+  int steps = 150;                 ///< t_f / dt
+  VehicleState ego0{0.0, 20.0, 0.0};
+  std::vector<VehicleInit> traffic;  ///< constant-speed vehicles (2, 3)
+  bool with_cutin = false;         ///< vehicle 1 present (driven by the cut-in agent)
+  VehicleInit cutin{};             ///< vehicle 1 initial state
+  int cutin_role = 0;              ///< 0: leader, 1: follower (game role of vehicle 1)
+  std::uint64_t seed = 1;          ///< process-noise seed of the cut-in agent
+};
+
+/// The paper's no-cut-in scenario: ego at 20 m/s, vehicle 2 at s = 100 m, 16 m/s (PARAMETERS.md).
+Scenario no_cutin_scenario(const ModelParams& params, double plant_delay_s);
+
+/// One simulation sample (the values a controls engineer plots).
+struct StepRecord {
+  double t = 0.0;
+  double ego_s = 0.0, ego_v = 0.0, ego_a = 0.0;  ///< a: acceleration the plant applied
+  double accel_command = 0.0;                    ///< a_d from the controller
+  double powertrain_command = 0.0;               ///< u_s sent to the powertrain
+  double headway = 0.0;                          ///< h to the current predecessor (NaN if none)
+  int predecessor_id = -1;
+  double cutin_s = 0.0, cutin_v = 0.0, cutin_l = 0.0;
+  double p_leader = 0.5;
+  int mode = 0;
+  int sigma_mask = 0;
+  int qp_iterations = 0;       ///< iterations of the first (no-cut-in) solve
+  int qp_status = 0;
+  int qp2_iterations = 0;      ///< iterations of the cut-in solve (0 if not run)
+  double energy = 0.0;         ///< running w [J/kg]
+  bool overlap = false;        ///< ego box overlaps another vehicle's box
+};
+
+/// Outcome of one closed-loop run.
+struct RunResult {
+  std::string label;
+  double energy = 0.0;           ///< w over the run (eqn w_def) [J/kg]
+  double min_headway = 1e9;      ///< smallest h to the predecessor [m]
+  int overlap_samples = 0;       ///< samples with a box overlap (collision)
+  int qp_failures = 0;           ///< steps whose QP was not optimal
+  int max_qp_iterations = 0;
+  std::vector<StepRecord> samples;
+  std::vector<ControllerInput> inputs;  ///< what the controller saw at each step (traces, replays)
+};
+
+/// Run `ctrl` on `sc` in-process (no CAN), deterministically. Fails (ok = false) only on an
+/// invalid configuration, with the reason in `error`.
+bool run_closed_loop(const Scenario& sc, const ControllerConfig& ctrl, RunResult& out, std::string& error);
+
+/// Write the samples of a run as CSV with a header row.
+bool write_csv(const RunResult& run, const std::string& path);
+
+}  // namespace ecodrive::sil

@@ -1,0 +1,1 @@
+ecodrive_add_gtest(test_no_cutin_table SOURCES test_no_cutin_table.cpp LIBS ecodrive_sil)
