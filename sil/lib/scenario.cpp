@@ -26,7 +26,8 @@ bool boxes_overlap(const Geometry& g, const VehicleState& a, const VehicleState&
 
 }  // namespace
 
-bool run_closed_loop(const Scenario& sc, const ControllerConfig& ctrl_cfg, RunResult& out, std::string& error) {
+bool run_closed_loop(const Scenario& sc, const ControllerConfig& ctrl_cfg, RunResult& out, std::string& error,
+                     const StepObserver& observer) {
   out = RunResult{};
   if (sc.with_cutin) {
     error = "run_closed_loop: cut-in scenarios need the cut-in agent (not in this build)";
@@ -59,6 +60,7 @@ bool run_closed_loop(const Scenario& sc, const ControllerConfig& ctrl_cfg, RunRe
     ControllerOutput cmd{};
     controller_step(*ctrl, in, cmd);
     out.inputs.push_back(in);
+    if (observer) { observer(*ctrl, in, cmd); }
 
     StepRecord r;
     r.t = t;

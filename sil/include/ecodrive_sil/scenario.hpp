@@ -3,6 +3,7 @@
 // deterministic in-process closed loop that runs a controller on them.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -65,9 +66,13 @@ struct RunResult {
   std::vector<ControllerInput> inputs;  ///< what the controller saw at each step (traces, replays)
 };
 
+/// Called after every controller step with the controller's state (tests inspect its QPs).
+using StepObserver = std::function<void(const Controller&, const ControllerInput&, const ControllerOutput&)>;
+
 /// Run `ctrl` on `sc` in-process (no CAN), deterministically. Fails (ok = false) only on an
 /// invalid configuration, with the reason in `error`.
-bool run_closed_loop(const Scenario& sc, const ControllerConfig& ctrl, RunResult& out, std::string& error);
+bool run_closed_loop(const Scenario& sc, const ControllerConfig& ctrl, RunResult& out, std::string& error,
+                     const StepObserver& observer = {});
 
 /// Write the samples of a run as CSV with a header row.
 bool write_csv(const RunResult& run, const std::string& path);

@@ -1,0 +1,223 @@
+// The eco-driving MPC: every QP met along the paper's closed-loop runs satisfies its KKT
+// conditions, warm start gives the cold-start optimum, the condensation matches a forward
+// simulation, and the controller step allocates nothing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <vector>
+
+#include "ecodrive/controller.hpp"
+#include "ecodrive_sil/scenario.hpp"
+
+// --- malloc counter (linked with -Wl,--wrap=malloc) ---
+extern "C" void* __real_malloc(std::size_t size);
+static long g_malloc_calls = 0;
+extern "C" void* __wrap_malloc(std::size_t size) {
+  ++g_malloc_calls;
+  return __real_malloc(size);
+}
+
+// --- operator new counter: catches std containers, whose allocation goes through libstdc++ ---
+void* operator new(std::size_t size) {
+  ++g_malloc_calls;
+  void* p = __real_malloc(size == 0 ? 1 : size);
+  if (p == nullptr) { std::abort(); }
+  return p;
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace ecodrive {
+namespace {
+
+TEST(AllocationCounter, SeesBothMallocAndNew) {
+  const long before = g_malloc_calls;
+  auto v = std::make_unique<std::vector<int>>(100);
+  void* volatile raw = std::malloc(64);  // volatile: the pair must not be elided
+  std::free(raw);
+  EXPECT_GE(g_malloc_calls - before, 3);  // the unique_ptr, the vector's buffer, the malloc
+}
+
+struct Kkt {
+  double stationarity = 0.0;  // ||Hx + f + A'l_r + l_b||_inf / scale
+  double primal = 0.0;        // largest bound/row violation
+  double dual = 0.0;          // largest wrong-sign multiplier
+  double complementarity = 0.0;  // largest |lambda| * distance to its active side
+};
+
+Kkt kkt(const MpcQp& p, const MpcQpWorkspace& ws) {
+  Kkt k;
+  const int n = p.n;
+  const int m = p.m;
+  double scale = 1.0;
+  for (int i = 0; i < n; ++i) { scale = std::max(scale, std::fabs(p.f(i))); }
+  for (int i = 0; i < n; ++i) {
+    double g = p.f(i) + ws.lambda_bounds(i);
+    for (int j = 0; j < n; ++j) { g += p.H(i, j) * ws.x(j); }
+    for (int r = 0; r < m; ++r) { g += p.A(r, i) * ws.lambda_rows(r); }
+    k.stationarity = std::max(k.stationarity, std::fabs(g) / scale);
+  }
+  auto side = [&](double val, double lo, double up, double lam) {
+    k.primal = std::max({k.primal, lo - val, val - up});
+    if (lam > 0.0) {
+      k.complementarity = std::max(k.complementarity, lam * std::fabs(up - val) / scale);
+      if (!std::isfinite(up)) { k.dual = std::max(k.dual, lam); }
+    } else if (lam < 0.0) {
+      k.complementarity = std::max(k.complementarity, -lam * std::fabs(val - lo) / scale);
+      if (!std::isfinite(lo)) { k.dual = std::max(k.dual, -lam); }
+    }
+  };
+  for (int i = 0; i < n; ++i) { side(ws.x(i), p.lb(i), p.ub(i), ws.lambda_bounds(i)); }
+  for (int r = 0; r < m; ++r) {
+    double ax = 0.0;
+    for (int j = 0; j < n; ++j) { ax += p.A(r, j) * ws.x(j); }
+    side(ax, p.bl(r), p.bu(r), ws.lambda_rows(r));
+  }
+  return k;
+}
+
+struct Case {
+  double plant_delay;
+  int mpc_q;
+};
+
+const Case kCases[] = {{0.0, 0}, {0.6, 6}, {0.6, 0}};
+
+TEST(MpcClosedLoop, EveryQpOfThePaperRunsSatisfiesKktAndWarmEqualsCold) {
+  auto cold = std::make_unique<MpcQpWorkspace>();
+  int checked = 0;
+  for (const Case& c : kCases) {
+    const sil::Scenario sc = sil::no_cutin_scenario(paper_fit(), c.plant_delay);
+    ControllerConfig cfg;
+    cfg.params = sc.params;
+    cfg.kind = ControllerKind::kEcoBaseline;
+    cfg.mpc_delay_steps = c.mpc_q;
+    bool setup = false;
+    sil::RunResult run;
+    std::string err;
+    ASSERT_TRUE(sil::run_closed_loop(sc, cfg, run, err, [&](const Controller& ctrl, const ControllerInput& in,
+                                                            const ControllerOutput& out) {
+      ASSERT_EQ(out.qp_nocutin.status, qp::Status::kOptimal) << "t = " << in.t_s;
+      const Kkt k = kkt(ctrl.mpc.qp, ctrl.mpc.ws);
+      EXPECT_LT(k.stationarity, 1e-8) << "t = " << in.t_s;
+      EXPECT_LT(k.primal, 1e-8) << "t = " << in.t_s;
+      EXPECT_LT(k.dual, 1e-12) << "t = " << in.t_s;
+      EXPECT_LT(k.complementarity, 1e-8) << "t = " << in.t_s;
+      EXPECT_NEAR(ctrl.mpc.ws.x(ctrl.mpc.layout.slack), 0.0, 1e-9) << "feasible: no slack, t = " << in.t_s;
+      // The same QP from a cold start reaches the same optimum.
+      if (!setup) {
+        ASSERT_EQ(qp::qp_setup(*cold, ctrl.mpc.qp), qp::Status::kOptimal);
+        setup = true;
+      }
+      qp::qp_reset_working_set(*cold);
+      const qp::Result r = qp::qp_solve(*cold, ctrl.mpc.qp, qp::Settings{});
+      ASSERT_EQ(r.status, qp::Status::kOptimal);
+      for (int i = 0; i < ctrl.mpc.qp.n; ++i) {
+        EXPECT_NEAR(cold->x(i), ctrl.mpc.ws.x(i), 1e-9 * (1.0 + std::fabs(cold->x(i))));
+      }
+      ++checked;
+    })) << err;
+  }
+  EXPECT_EQ(checked, 3 * 150);
+}
+
+TEST(MpcCondensation, PlanMatchesForwardSimulationOfItsAccelerations) {
+  auto mpc = std::make_unique<MpcController>();
+  const ModelParams p = paper_fit();
+  ASSERT_TRUE(mpc_configure(*mpc, p.mpc, p.powertrain.saturation, p.geometry, 6));
+  MpcEgo ego;
+  ego.s = 0.0;
+  ego.v = 20.0;
+  for (int i = 0; i < 6; ++i) { ego.past_accel[i] = -0.1 * i; }
+  MpcTargets t;
+  t.count = 1;
+  t.probability[0] = 1.0;
+  t.enforce_safety[0] = true;
+  predict_constant_speed(t.prediction[0], 40.0, 16.0, 0.1);  // close: safety rows bind
+  MpcOutput out;
+  mpc_solve(*mpc, ego, t, out);
+  ASSERT_EQ(out.qp.status, qp::Status::kOptimal);
+  // The first q accelerations are the delay line; the command is a(q).
+  for (int i = 0; i < 6; ++i) { EXPECT_DOUBLE_EQ(out.a[i], ego.past_accel[i]); }
+  EXPECT_DOUBLE_EQ(out.accel_command, out.a[6]);
+  // The QP's rows evaluated at its solution equal the simulated plan.
+  const MpcLayout& L = mpc->layout;
+  for (int j = 0; j < L.n_free; ++j) {
+    const int k = L.q + j + 1;
+    double v = 0.0, y = 0.0;
+    for (int c = 0; c < L.n_free; ++c) {
+      v += mpc->qp.A(L.speed_row + j, c) * mpc->ws.x(c);
+      y += mpc->qp.A(L.safety_row + j, c) * mpc->ws.x(c);
+    }
+    EXPECT_NEAR(v - mpc->qp.bl(L.speed_row + j), out.v[k], 1e-9);
+    // safety row: s + tau_min v; its bound is the prediction minus margins.
+    const double bound = t.prediction[0].s[k] - p.geometry.length_m - p.mpc.d_min_m - p.mpc.margin_rate * 0.1 * k;
+    EXPECT_NEAR(bound - mpc->qp.bu(L.safety_row + j) + y, out.s[k] + p.mpc.tau_min_s * out.v[k], 1e-8);
+    EXPECT_LE(out.s[k] + p.mpc.tau_min_s * out.v[k], bound + 1e-7 + out.slack);
+  }
+}
+
+TEST(MpcSoftSafety, InfeasibleHardSafetyStillGivesAFullBrakingCommand) {
+  auto mpc = std::make_unique<MpcController>();
+  const ModelParams p = paper_fit();
+  ASSERT_TRUE(mpc_configure(*mpc, p.mpc, p.powertrain.saturation, p.geometry, 6));
+  MpcEgo ego;
+  ego.v = 20.0;
+  MpcTargets t;
+  t.count = 1;
+  t.probability[0] = 1.0;
+  t.enforce_safety[0] = true;
+  predict_constant_speed(t.prediction[0], 8.0, 10.0, 0.1);  // a vehicle 3 m ahead, 10 m/s slower
+  MpcOutput out;
+  mpc_solve(*mpc, ego, t, out);
+  ASSERT_EQ(out.qp.status, qp::Status::kOptimal);
+  EXPECT_GT(out.slack, 0.0);
+  EXPECT_EQ(out.fallback, MpcFallback::kNone);
+  EXPECT_NEAR(out.accel_command, p.powertrain.saturation.u_min, 1e-6);
+}
+
+TEST(MpcConfigure, RejectsInvalidDelayAndWeights) {
+  auto mpc = std::make_unique<MpcController>();
+  const ModelParams p = paper_fit();
+  EXPECT_FALSE(mpc_configure(*mpc, p.mpc, p.powertrain.saturation, p.geometry, -1));
+  EXPECT_FALSE(mpc_configure(*mpc, p.mpc, p.powertrain.saturation, p.geometry, kMpcHorizon));
+  MpcParams bad = p.mpc;
+  bad.q_a = 0.0;
+  EXPECT_FALSE(mpc_configure(*mpc, bad, p.powertrain.saturation, p.geometry, 6));
+  MpcOutput out;
+  mpc_solve(*mpc, MpcEgo{}, MpcTargets{}, out);
+  EXPECT_EQ(out.fallback, MpcFallback::kNotConfigured);
+}
+
+TEST(ControllerStep, AllocatesNothing) {
+  for (const ControllerKind kind : {ControllerKind::kOvm, ControllerKind::kEcoBaseline, ControllerKind::kCutinAware}) {
+    auto ctrl = std::make_unique<Controller>();
+    ControllerConfig cfg;
+    cfg.kind = kind;
+    ASSERT_TRUE(controller_init(*ctrl, cfg));
+    ControllerInput in{};
+    in.ego = VehicleState{0.0, 20.0, 0.0};
+    in.objects[0] = TrackedObject{VehicleState{100.0, 16.0, 0.0}, 2, true};
+    in.objects[1] = TrackedObject{VehicleState{30.0, 16.0, 4.0}, 1, true};
+    in.objects[2] = TrackedObject{VehicleState{60.0, 16.0, 4.0}, 3, true};
+    in.n_objects = 3;
+    ControllerOutput out;
+    const long before = g_malloc_calls;
+    Eigen::internal::set_is_malloc_allowed(false);
+    for (int k = 0; k < 20; ++k) {
+      in.t_s = 0.1 * k;
+      controller_step(*ctrl, in, out);
+      in.ego.s += 2.0;
+      in.objects[0].x.s += 1.6;
+      in.objects[1].x.s += 1.6;
+      in.objects[2].x.s += 1.6;
+    }
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_EQ(g_malloc_calls - before, 0) << "kind " << static_cast<int>(kind);
+  }
+}
+
+}  // namespace
+}  // namespace ecodrive
