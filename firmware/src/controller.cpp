@@ -20,7 +20,7 @@ bool is_game_instant(const ModelParams& p, double t_s) {
 
 // Algorithm lines 4-6 for the candidate at objects[cand]: role estimation, the 2 Hz game,
 // role-conditioned predictions and crossing steps.
-void track_cutin(Controller& c, const ControllerInput& in, int cand, int pred) {
+void track_cutin(Controller& c, const ControllerInput& in, int cand) {
   const ModelParams& p = c.config.params;
   CutinTracker& tr = c.cutin;
   const TrackedObject& obj = in.objects[cand];
@@ -50,11 +50,13 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, int pred) {
     game::GameScene scene{};
     scene.ego = in.ego;
     scene.cutin = obj.x;
+    // Vehicles 2 and 3 of the game: the ego's predecessor other than the cut-in vehicle, and
+    // the cut-in vehicle's own predecessor.
+    const int ahead_of_ego = find_predecessor(p.geometry, in.ego, in.objects, in.n_objects, cand);
     const int ahead_of_cutin = find_predecessor(p.geometry, obj.x, in.objects, in.n_objects);
-    for (const int idx : {pred, ahead_of_cutin}) {
-      if (idx >= 0 && idx != cand && scene.n_traffic < game::kMaxTraffic) {
-        scene.traffic[scene.n_traffic++] = in.objects[idx].x;
-      }
+    if (ahead_of_ego >= 0) { scene.traffic[scene.n_traffic++] = in.objects[ahead_of_ego].x; }
+    if (ahead_of_cutin >= 0 && ahead_of_cutin != ahead_of_ego) {
+      scene.traffic[scene.n_traffic++] = in.objects[ahead_of_cutin].x;
     }
     static_cast<void>(game::solve_game(p.game, p.geometry, scene, c.game_ws, tr.game));
     tr.game_time_s = in.t_s;
@@ -123,12 +125,13 @@ bool solve_with_cutin(Controller& c, ControllerOutput& out, double& a_d) {
 
 }  // namespace
 
-int find_predecessor(const Geometry& g, const VehicleState& self, const TrackedObject* objects, int n) {
+int find_predecessor(const Geometry& g, const VehicleState& self, const TrackedObject* objects, int n,
+                     int exclude) {
   int best = -1;
   double best_gap = 0.0;
   for (int i = 0; i < n; ++i) {
     const TrackedObject& o = objects[i];
-    if (!o.valid) { continue; }
+    if (!o.valid || i == exclude) { continue; }
     const double gap = o.x.s - self.s - g.length_m;
     const double dl = o.x.l - self.l;
     const bool same_lane = (dl <= g.width_m) && (dl >= -g.width_m);
@@ -212,10 +215,12 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
                          : -1;
     if (cand >= 0) {
       out.cutin_id = static_cast<int>(in.objects[cand].id);
-      track_cutin(c, in, cand, pred);
+      track_cutin(c, in, cand);
       static_cast<void>(solve_with_cutin(c, out, a_d));
     } else {
+      // No candidate now: keep reporting the last belief about the last candidate.
       c.cutin.have_previous = false;
+      out.p_leader = probability(c.cutin.belief, game::Role::kLeader);
     }
   }
 

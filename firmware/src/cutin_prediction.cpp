@@ -18,9 +18,12 @@ int find_cutin_candidate(const ModelParams& p, const VehicleState& ego, const Tr
     if (!o.valid) { continue; }
     const double dl = abs_of(o.x.l - ego.l);
     const double ds = o.x.s - ego.s;
-    const bool adjacent = (dl > g.width_m) && (dl <= 1.5 * g.lane_width_m);
+    const bool adjacent = (dl >= p.game.lane_done_m) && (dl <= 1.5 * g.lane_width_m);
     const bool near = (ds >= -p.cutin.look_behind_m) && (ds <= p.cutin.look_ahead_m);
-    if (adjacent && near && (best < 0 || abs_of(ds) < best_ds)) {
+    if (!adjacent || !near || (best >= 0 && abs_of(ds) >= best_ds)) { continue; }
+    const int ahead = find_predecessor(g, o.x, objects, n);
+    const bool blocked = (ahead >= 0) && (objects[ahead].x.s - o.x.s - g.length_m <= p.cutin.blocked_gap_m);
+    if (blocked) {
       best = i;
       best_ds = abs_of(ds);
     }

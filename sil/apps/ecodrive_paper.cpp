@@ -1,9 +1,10 @@
 // Main job: the paper's closed-loop scenarios, in-process and deterministic. Prints our energy
 // tables beside the paper's and writes one CSV time series per run (plots: tools/plot_runs.py).
 //
-//   ecodrive_paper [--out DIR] [--preset paper_fit|paper_literal]
+//   ecodrive_paper [--out DIR] [--preset paper_fit|paper_literal] [--seeds N] [--no-cutin-only]
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -28,8 +29,89 @@ std::string slug(const std::string& s) {
   return out;
 }
 
+// Write every run of a set of entries as CSV, plus an index table.csv for the plot script.
+bool write_runs(const std::vector<ecodrive::sil::CutinTableEntry>& entries, const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  FILE* index = std::fopen((dir / "table.csv").c_str(), "w");
+  if (ec || index == nullptr) { return false; }
+  std::fprintf(index, "controller,role,seed,energy,min_headway,overlap_samples,cross_time,time_to_belief,sigma_steps,csv\n");
+  for (const auto& e : entries) {
+    for (std::size_t k = 0; k < e.runs.size(); ++k) {
+      const auto& r = e.runs[k];
+      const std::string csv = slug(e.controller) + (e.role == 0 ? "_leader" : "_follower") + "_seed" +
+                              std::to_string(k + 1) + ".csv";
+      if (!ecodrive::sil::write_csv(r, (dir / csv).string())) { return false; }
+      std::fprintf(index, "%s,%s,%zu,%.4f,%.4f,%d,%.2f,%.2f,%d,%s\n", e.controller.c_str(),
+                   e.role == 0 ? "leader" : "follower", k + 1, r.energy, r.min_headway, r.overlap_samples,
+                   r.cross_time, r.time_to_belief, r.sigma_steps, csv.c_str());
+    }
+  }
+  return std::fclose(index) == 0;
+}
+
+int print_cutin_tables(const ecodrive::ModelParams& params, const std::string& preset, int seeds,
+                       const std::filesystem::path& out_dir) {
+  std::vector<ecodrive::sil::CutinTableEntry> table;
+  std::string error;
+  if (!ecodrive::sil::cutin_table(params, seeds, table, error)) {
+    std::fprintf(stderr, "ecodrive_paper: %s\n", error.c_str());
+    return 1;
+  }
+  std::printf("Energy consumption with a cut-in vehicle in front, s1(0) = 30 m, iota = 0.6 s [J/kg]\n");
+  std::printf("(table tab:energy_results_with_cut_in; mean / std over %d seeded runs; preset %s)\n", seeds,
+              preset.c_str());
+  std::printf("%-12s %-9s %17s %17s %10s %8s %10s %10s\n", "controller", "role", "paper", "ours", "min h [m]",
+              "overlap", "cross [s]", "P>0.95 [s]");
+  double mean[3][2] = {};
+  for (const auto& e : table) {
+    double cross = 0.0, belief = 0.0;
+    int n_belief = 0;
+    for (const auto& r : e.runs) {
+      cross += r.cross_time;
+      if (r.time_to_belief >= 0.0) { belief += r.time_to_belief; ++n_belief; }
+    }
+    cross /= static_cast<double>(e.runs.size());
+    char belief_txt[32] = "-";
+    if (n_belief > 0) { std::snprintf(belief_txt, sizeof belief_txt, "%.2f (%d)", belief / n_belief, n_belief); }
+    std::printf("%-12s %-9s %8.2f / %6.2f %8.2f / %6.2f %10.2f %8d %10.2f %10s\n", e.controller.c_str(),
+                e.role == 0 ? "leader" : "follower", e.paper_mean, e.paper_std, e.mean, e.stddev, e.min_headway,
+                e.overlap_runs, cross, belief_txt);
+    const int ci = (e.controller == "OVM") ? 0 : (e.controller == "Eco-driving") ? 1 : 2;
+    mean[ci][e.role] = e.mean;
+  }
+  const double paper_saving[2] = {10.5, 32.2};
+  for (int role = 0; role < 2; ++role) {
+    std::printf("Saving of the proposed controller over eco-driving, %s: ours %.1f %%, paper %.1f %%\n",
+                role == 0 ? "leader" : "follower", 100.0 * (mean[1][role] - mean[2][role]) / mean[1][role],
+                paper_saving[role]);
+  }
+  if (!write_runs(table, out_dir / "cutin_front")) {
+    std::fprintf(stderr, "ecodrive_paper: cannot write %s\n", (out_dir / "cutin_front").c_str());
+    return 1;
+  }
+  std::vector<ecodrive::sil::CutinTableEntry> behind;
+  if (!ecodrive::sil::cutin_behind_runs(params, behind, error)) {
+    std::fprintf(stderr, "ecodrive_paper: %s\n", error.c_str());
+    return 1;
+  }
+  std::printf("\nCut-in from behind, s1(0) = 0 m, seed 1 [J/kg]\n");
+  std::printf("%-12s %-9s %9s %10s %8s %12s\n", "controller", "role", "energy", "min h [m]", "overlap", "Sigma steps");
+  for (const auto& e : behind) {
+    const auto& r = e.runs.front();
+    std::printf("%-12s %-9s %9.2f %10.2f %8d %12d\n", e.controller.c_str(), e.role == 0 ? "leader" : "follower",
+                r.energy, r.min_headway, r.overlap_samples, r.sigma_steps);
+  }
+  if (!write_runs(behind, out_dir / "cutin_behind")) {
+    std::fprintf(stderr, "ecodrive_paper: cannot write %s\n", (out_dir / "cutin_behind").c_str());
+    return 1;
+  }
+  std::printf("CSV time series in %s and %s\n", (out_dir / "cutin_front").c_str(), (out_dir / "cutin_behind").c_str());
+  return 0;
+}
+
 int usage() {
-  std::fprintf(stderr, "usage: ecodrive_paper [--out DIR] [--preset paper_fit|paper_literal]\n");
+  std::fprintf(stderr, "usage: ecodrive_paper [--out DIR] [--preset paper_fit|paper_literal] [--seeds N] [--no-cutin-only]\n");
   return 2;
 }
 
@@ -38,9 +120,19 @@ int usage() {
 int main(int argc, char** argv) {
   std::string out_dir = "out";
   std::string preset = "paper_fit";
+  int seeds = 10;
+  bool cutin = true;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--out") == 0 && i + 1 < argc) {
       out_dir = argv[++i];
+    } else if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
+      seeds = std::atoi(argv[++i]);
+      if (seeds < 1 || seeds > 1000) {
+        std::fprintf(stderr, "ecodrive_paper: --seeds must be 1..1000\n");
+        return usage();
+      }
+    } else if (std::strcmp(argv[i], "--no-cutin-only") == 0) {
+      cutin = false;
     } else if (std::strcmp(argv[i], "--preset") == 0 && i + 1 < argc) {
       preset = argv[++i];
     } else {
@@ -96,6 +188,7 @@ int main(int argc, char** argv) {
     }
   }
   if (summary != nullptr) { std::fclose(summary); }
-  std::printf("CSV time series in %s\n", dir.c_str());
-  return 0;
+  std::printf("CSV time series in %s\n\n", dir.c_str());
+  if (!cutin) { return 0; }
+  return print_cutin_tables(params, preset, seeds, std::filesystem::path(out_dir));
 }

@@ -100,7 +100,9 @@ bool controller_init(Controller& c, const ControllerConfig& config);
 /// One 10 Hz step (Algorithm alg:eco_driving for kCutinAware; its steps 2, 7, 11 for the baseline).
 void controller_step(Controller& c, const ControllerInput& in, ControllerOutput& out);
 
-/// Index of the preceding vehicle of `self` among `objects` (eqn determine_preceding_vehicle), -1 if none.
-int find_predecessor(const Geometry& g, const VehicleState& self, const TrackedObject* objects, int n);
+/// Index of the preceding vehicle of `self` among `objects` (eqn determine_preceding_vehicle),
+/// ignoring objects[exclude]; -1 if none.
+int find_predecessor(const Geometry& g, const VehicleState& self, const TrackedObject* objects, int n,
+                     int exclude = -1);
 
 }  // namespace ecodrive

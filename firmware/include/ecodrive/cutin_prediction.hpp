@@ -12,9 +12,10 @@
 
 namespace ecodrive {
 
-/// Index of the potential cut-in vehicle among `objects`: the valid object outside the ego lane
-/// (|dl| > W_veh, eqn determine_preceding_vehicle) but in an adjacent lane (|dl| <= 1.5 W_lane),
-/// within [-look_behind, look_ahead] of the ego, nearest in s; -1 if none.
+/// Index of the potential cut-in vehicle among `objects`: the valid object whose cut-in is not
+/// finished (|dl| >= delta_l, section Simulation Setup) in the ego lane or an adjacent one (|dl| <= 1.5 W_lane),
+/// within [-look_behind, look_ahead] of the ego, that is approaching a vehicle ahead in its own
+/// lane (gap <= blocked_gap: the motivation to cut in of figure fig:setup), nearest in s; -1 if none.
 int find_cutin_candidate(const ModelParams& p, const VehicleState& ego, const TrackedObject* objects, int n);
 
 /// Cut-in trajectory for one role on the MPC grid (eqn cut_in_prediction_prob): from the

@@ -35,6 +35,11 @@ struct Scenario {
 /// The paper's no-cut-in scenario: ego at 20 m/s, vehicle 2 at s = 100 m, 16 m/s (PARAMETERS.md).
 Scenario no_cutin_scenario(const ModelParams& params, double plant_delay_s);
 
+/// The paper's cut-in scenario (table tab:scenario): vehicle 2 ahead in the ego lane, the cut-in
+/// vehicle 1 at s1(0) in the left lane with vehicle 3 25 m ahead of it; iota = 0.6 s.
+/// role: 0 leader, 1 follower; seed: the agent's process noise.
+Scenario paper_cutin_scenario(const ModelParams& params, double cutin_s0, int role, std::uint64_t seed);
+
 /// One simulation sample (the values a controls engineer plots).
 struct StepRecord {
   double t = 0.0;
@@ -43,7 +48,8 @@ struct StepRecord {
   double powertrain_command = 0.0;               ///< u_s sent to the powertrain
   double headway = 0.0;                          ///< h to the current predecessor (NaN if none)
   int predecessor_id = -1;
-  double cutin_s = 0.0, cutin_v = 0.0, cutin_l = 0.0;
+  double cutin_s = 0.0, cutin_v = 0.0, cutin_l = 0.0;  ///< vehicle 1 (NaN when absent)
+  double v2_s = 0.0, v3_s = 0.0, v3_l = 0.0;           ///< vehicles 2 and 3 (for top views)
   double p_leader = 0.5;
   int mode = 0;
   int sigma_mask = 0;
@@ -62,6 +68,9 @@ struct RunResult {
   int overlap_samples = 0;       ///< samples with a box overlap (collision)
   int qp_failures = 0;           ///< steps whose QP was not optimal
   int max_qp_iterations = 0;
+  double cross_time = -1.0;      ///< first time vehicle 1 is within W_lane/2 of the ego lane, -1 never
+  double time_to_belief = -1.0;  ///< first time P(true role) > 0.95, -1 never
+  int sigma_steps = 0;           ///< steps with Sigma not empty
   std::vector<StepRecord> samples;
   std::vector<ControllerInput> inputs;  ///< what the controller saw at each step (traces, replays)
 };

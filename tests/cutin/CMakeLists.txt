@@ -1,0 +1,2 @@
+ecodrive_add_gtest(test_cutin_prediction SOURCES test_cutin_prediction.cpp LIBS ecodrive_firmware)
+ecodrive_add_gtest(test_cutin_table SOURCES test_cutin_table.cpp LIBS ecodrive_sil)
