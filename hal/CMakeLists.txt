@@ -42,7 +42,9 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_executable(can_selftest apps/can_selftest.cpp)
   target_link_libraries(can_selftest PRIVATE ecodrive_hal_linux)
   target_compile_options(can_selftest PRIVATE ${ECODRIVE_HOST_WARNINGS} -Werror)
-  target_link_options(can_selftest PRIVATE -static)
+  if(NOT ECODRIVE_SANITIZE AND NOT ECODRIVE_BUILD_FUZZ)
+    target_link_options(can_selftest PRIVATE -static)  # sanitizer runtimes cannot link statically
+  endif()
 
   # Writes the fuzz seed corpus and a sample candump log from encoded frames.
   add_executable(can_seed_corpus apps/can_seed_corpus.cpp)

@@ -80,6 +80,7 @@ struct GameParams {
   double lane_done_m = 1.0;     ///< delta_l: cut-in finished when |l - l_target| < delta_l
   double follower_rel_tol = 1.0e-7;  ///< relative tolerance of the follower's optimal set U_f*
   double lane_keep_tol_m = 0.5;  ///< cut-in counts as in a lane while |l - lane centre| < this
+  int collision_substeps = 1;    ///< r1 checked at this many instants per game step (1: after it, as the paper)
 };
 
 /// Role estimator (eqn role_prop_update): process-noise covariance W and the probability floor.

@@ -1,0 +1,129 @@
+#pragma once
+// Leader-follower game between the cut-in vehicle and the ego (section "Leader-Follower
+// Game-Theoretic Model for Interactive Cut-in Vehicles"). One solve over the pair table of
+// (cut-in sequence, ego sequence) yields all four strategies: the cut-in as leader with the ego
+// as follower, and the cut-in as follower with the ego as leader, with both players' sequences.
+//
+// Reward (eqn game_running_reward) on the state after each step, discounted (eqn cum_reward).
+// Everything that depends on one player's sequence only (r3..r6, and r1/r2 against the constant
+// speed vehicles 2 and 3) is computed once per trie node; only collision with and headway to the
+// other player are evaluated per pair, and pairs that cannot come close are skipped by subtree
+// bounds on the ego trie. Fixed worst case: every loop is bounded by the table sizes.
+
+#include <cstdint>
+
+#include "ecodrive/game/actions.hpp"
+#include "ecodrive/game/sequences.hpp"
+#include "ecodrive/params.hpp"
+#include "ecodrive/vehicle.hpp"
+
+namespace ecodrive::game {
+
+/// Role of the CUT-IN vehicle in the game (the latent sigma of eqn deterministic_optimal_action).
+enum class Role : std::uint8_t { kLeader = 0, kFollower = 1 };
+
+/// Index 0/1 of a role, for arrays indexed by role.
+constexpr int role_index(Role r) { return static_cast<int>(r); }
+
+/// Outcome of a game call.
+enum class GameStatus : std::uint8_t {
+  kOk = 0,             ///< solved
+  kInvalidParams = 1,  ///< non-finite or out-of-range GameParams / Geometry
+  kInvalidScene = 2,   ///< non-finite state, n_traffic outside [0, 2]
+  kInvalidArgument = 3,///< bad role, step count, time step or output pointer
+  kNotSolved = 4,      ///< the solution passed in does not hold a successful solve
+};
+
+/// Short name of a status, for logs.
+const char* game_status_name(GameStatus s);
+
+/// Largest GameParams::collision_substeps accepted (r1 on a dt/20 grid).
+inline constexpr int kMaxCollisionSubsteps = 20;
+
+/// Maximum number of non-playing vehicles (vehicles 2 and 3) in a scene.
+inline constexpr int kMaxTraffic = 2;
+
+/// The traffic state x(t) the game starts from (eqn compact_dynamics): the two players and up to
+/// two constant-speed vehicles (u = 0), all in one road frame.
+struct GameScene {
+  VehicleState ego{};                   ///< vehicle 0
+  VehicleState cutin{};                 ///< vehicle 1
+  VehicleState traffic[kMaxTraffic]{};  ///< vehicles 2 and 3
+  int n_traffic = 0;                    ///< number of valid entries of traffic
+};
+
+/// The four strategies of one solve (eqns follower_decision_strategy, leader_decision_strategy).
+/// Arrays are indexed by role_index(Role of the cut-in).
+struct GameSolution {
+  GameStatus status = GameStatus::kNotSolved;  ///< kOk when the fields below are valid
+  bool cutin_between_lanes = false;   ///< the cut-in used the 43-sequence between-lanes set
+  std::uint16_t cutin_seq[2]{};       ///< cut-in's sequence (leader: argmax Q_l; follower: first of U_f*)
+  std::uint16_t ego_seq[2]{};         ///< ego's sequence (follower: first of U_f*; leader: argmax Q_l)
+  double cutin_value[2]{};            ///< Q of the cut-in's sequence in its role
+  double ego_value[2]{};              ///< Q of the ego's sequence in its role
+  int follower_set_size[2]{};         ///< |U_f*| (ego's set when the cut-in leads, and vice versa)
+  int pair_evaluations = 0;           ///< pairwise-term evaluations performed (both passes)
+  int leader_pass_evaluations = 0;    ///< part of pair_evaluations spent on Q_l over U_f*
+  int pairs_total = 0;                ///< |cut-in set| x |ego set|
+};
+
+/// Per-node data of one player's trie, filled once per solve.
+template <int NNodes>
+struct PlayerNodes {
+  VehicleState x[NNodes];       ///< state after the node's step (root: the initial state)
+  VehicleInput u[NNodes];       ///< input of the node's step (limited action input)
+  double reward[NNodes];        ///< discounted per-sequence reward of the prefix
+  std::uint8_t traffic_coll[NNodes];  ///< bit k: box overlap with vehicle 2 or 3 after step k
+  std::uint8_t traffic_head[NNodes];  ///< bit k: r2 = -1 against vehicle 2 or 3 after step k
+};
+
+/// Caller-owned workspace of solve_game (about 67 kB: keep it static, not on the stack).
+struct GameWorkspace {
+  PlayerNodes<kMaxCutinNodes> cut;        ///< cut-in trie (own-lane or between-lanes set)
+  PlayerNodes<kEgoNodes> ego;             ///< ego trie
+  /// Subtree bounds of the inner ego nodes, per step: min/max s, min/max l, max v.
+  double s_lo[kEgoInnerNodes][kHorizon];
+  double s_hi[kEgoInnerNodes][kHorizon];  ///< max s
+  double l_lo[kEgoInnerNodes][kHorizon];  ///< min l
+  double l_hi[kEgoInnerNodes][kHorizon];  ///< max l
+  double v_hi[kEgoInnerNodes][kHorizon];  ///< max v
+  std::uint8_t row_active[kMaxCutinSequences];  ///< cut-in sequence may interact with some ego sequence
+  double min_pair_cut[kMaxCutinSequences];  ///< min over ego sequences of the cut-in's pair term
+  double min_pair_ego[kEgoSequences];       ///< min over cut-in sequences of the ego's pair term
+  double q_cut[kMaxCutinSequences];         ///< scratch Q over cut-in sequences
+  double q_ego[kEgoSequences];              ///< scratch Q over ego sequences
+  std::uint16_t set_list[kMaxCutinSequences];  ///< scratch: members of U_f*
+};
+
+/// Pair-mask bit layout of the pairwise terms of one pair: bits 0-4 box overlap after step k,
+/// 5-9 the ego's headway to the cut-in below v tau_desired, 10-14 the cut-in's headway to the ego.
+inline constexpr unsigned kPairCollShift = 0U;      ///< box overlap bits
+inline constexpr unsigned kPairEgoHeadShift = 5U;   ///< ego's headway to cut-in bits
+inline constexpr unsigned kPairCutHeadShift = 10U;  ///< cut-in's headway to ego bits
+
+/// True when the cut-in at lateral position l is between lanes, i.e. neither within
+/// lane_done_m of l_target nor within lane_keep_tol_m of its origin lane centre l_target + W_lane.
+bool cutin_between_lanes(const GameParams& p, const Geometry& g, double l);
+
+/// Solve the game from scene x(t): all four strategies and the number of pair evaluations.
+/// Returns (and stores in sol.status) kOk or the input error.
+GameStatus solve_game(const GameParams& p, const Geometry& g, const GameScene& scene,
+                      GameWorkspace& ws, GameSolution& sol);
+
+/// Action k (clamped to [0, N-1]) of a cut-in sequence of a set.
+Action cutin_sequence_action(bool between_lanes, int seq, int k);
+
+/// k-th action of the cut-in's sequence for its role (k clamped to [0, N-1]: the last action is
+/// held beyond the horizon); kMaintain when sol holds no solution.
+Action cutin_action(const GameSolution& sol, Role r, int k);
+
+/// k-th action of the ego's sequence in the game where the cut-in has role r (k clamped).
+Action ego_action(const GameSolution& sol, Role r, int k);
+
+/// Predicted cut-in trajectory for role r on a fine grid (eqn cut_in_prediction_prob): the game
+/// sequence rolled out from x0 with each game-step action held for dt_game / dt_fine steps.
+/// out must hold steps + 1 states (out[0] = x0).
+GameStatus predict_cutin(const GameParams& p, const Geometry& g, const GameSolution& sol, Role r,
+                         const VehicleState& x0, double dt_fine, int steps, VehicleState* out);
+
+}  // namespace ecodrive::game

@@ -1,0 +1,249 @@
+#pragma once
+// Action-sequence sets of the leader-follower game (section "Simulation Setup", PARAMETERS.md),
+// enumerated at compile time into prefix-sharing tries:
+//   - cut-in in its own lane: 243 straight {M,MA,MD}^5 + 108 lane change (one 2-step SR block
+//     starting at step 0..3, other steps {M,HA,HD}) = 351;
+//   - cut-in between lanes: 27 "continue now" (SR at steps 0,1, others {M,HA,HD}) + 16 "abort now"
+//     (SL at step 0, others {M,HD}) = 43;
+//   - ego: {M,MA,MD}^5 = 243.
+// Order inside a set: group by group (straight, lane change / continue, abort), each group
+// lexicographic in the action order M < MA < MD < HA < HD < SL < SR. The first sequence in this
+// order wins every tie.
+
+#include <cstdint>
+
+#include "ecodrive/game/actions.hpp"
+
+namespace ecodrive::game {
+
+/// Game horizon N (table tab:game_param).
+inline constexpr int kHorizon = 5;
+
+/// Which of the three sequence sets.
+enum class SetKind : std::uint8_t { kCutinOwnLane, kCutinBetweenLanes, kEgo };
+
+/// Marker for "no node / no sequence".
+inline constexpr std::uint16_t kNone = 0xFFFFU;
+
+namespace detail {
+
+/// Action code k of a packed base-7 sequence code (step 0 most significant).
+constexpr int digit(int code, int k) {
+  int c = code;
+  for (int j = kHorizon - 1; j > k; --j) { c /= kActionCount; }
+  return c % kActionCount;
+}
+
+/// True when every step of code is one of the actions in mask (bit a = action a).
+constexpr bool all_in(int code, unsigned mask, unsigned skip_steps) {
+  for (int k = 0; k < kHorizon; ++k) {
+    if (((skip_steps >> k) & 1U) != 0U) { continue; }
+    if (((mask >> digit(code, k)) & 1U) == 0U) { return false; }
+  }
+  return true;
+}
+
+/// Bit of an action in an action mask.
+constexpr unsigned bit(Action a) { return 1U << static_cast<unsigned>(a); }
+/// A_straight = {M, MA, MD} (section "Simulation Setup").
+constexpr unsigned kStraight = bit(Action::kMaintain) | bit(Action::kMildAcc) | bit(Action::kMildDec);
+/// Non-steering steps of a lane change: {M, HA, HD}.
+constexpr unsigned kLaneChange = bit(Action::kMaintain) | bit(Action::kHardAcc) | bit(Action::kHardDec);
+/// Non-steering steps of an abort: {M, HD}.
+constexpr unsigned kAbort = bit(Action::kMaintain) | bit(Action::kHardDec);
+/// Action codes of the steering actions.
+constexpr int kSR = static_cast<int>(Action::kSteerRight);
+constexpr int kSL = static_cast<int>(Action::kSteerLeft);
+
+/// Membership of a packed sequence in group `group` (0, 1) of set `kind`.
+constexpr bool in_group(SetKind kind, int group, int code) {
+  if (kind == SetKind::kEgo || (kind == SetKind::kCutinOwnLane && group == 0)) {
+    return all_in(code, kStraight, 0U);
+  }
+  if (kind == SetKind::kCutinOwnLane) {  // one SR block of two steps starting at b = 0..3
+    for (int b = 0; b + 1 < kHorizon; ++b) {
+      if (digit(code, b) == kSR && digit(code, b + 1) == kSR &&
+          all_in(code, kLaneChange, (1U << b) | (1U << (b + 1)))) {
+        return true;
+      }
+    }
+    return false;
+  }
+  if (group == 0) {  // continue now: SR at steps 0 and 1
+    return digit(code, 0) == kSR && digit(code, 1) == kSR && all_in(code, kLaneChange, 3U);
+  }
+  return digit(code, 0) == kSL && all_in(code, kAbort, 1U);  // abort now: SL at step 0
+}
+
+/// Number of groups of a set.
+constexpr int group_count(SetKind kind) { return kind == SetKind::kEgo ? 1 : 2; }
+
+/// 7^N: number of packed codes.
+constexpr int code_count() {
+  int n = 1;
+  for (int k = 0; k < kHorizon; ++k) { n *= kActionCount; }
+  return n;
+}
+
+/// Number of sequences of a set.
+constexpr int sequence_count(SetKind kind) {
+  int n = 0;
+  for (int g = 0; g < group_count(kind); ++g) {
+    for (int c = 0; c < code_count(); ++c) { n += in_group(kind, g, c) ? 1 : 0; }
+  }
+  return n;
+}
+
+/// Upper bound on trie nodes of any set (root + N per sequence).
+inline constexpr int kMaxScratchNodes = 1 + 351 * kHorizon;
+
+/// Scratch trie used at compile time: child[node][action].
+struct Scratch {
+  std::uint16_t child[kMaxScratchNodes][kActionCount]{};
+  int nodes = 1;
+};
+
+/// Insert a packed sequence into the scratch trie; writes its node path.
+constexpr void insert(Scratch& t, int code, std::uint16_t* path) {
+  int cur = 0;
+  for (int k = 0; k < kHorizon; ++k) {
+    const int a = digit(code, k);
+    if (t.child[cur][a] == 0U) {
+      t.child[cur][a] = static_cast<std::uint16_t>(t.nodes);
+      ++t.nodes;
+    }
+    cur = t.child[cur][a];
+    if (path != nullptr) { path[k] = static_cast<std::uint16_t>(cur); }
+  }
+}
+
+/// Number of trie nodes (including the root) of a set.
+constexpr int node_count(SetKind kind) {
+  Scratch t{};
+  for (int g = 0; g < group_count(kind); ++g) {
+    for (int c = 0; c < code_count(); ++c) {
+      if (in_group(kind, g, c)) { insert(t, c, nullptr); }
+    }
+  }
+  return t.nodes;
+}
+
+}  // namespace detail
+
+/// A sequence set stored as a trie: sequence i visits node path[i][k] after step k; every node
+/// is one shared prefix (node 0 is the empty prefix), so rollouts and per-sequence rewards are
+/// computed once per node. Parents precede children.
+template <int NSeq, int NNodes>
+struct SequenceTable {
+  static constexpr int kSequences = NSeq;       ///< number of sequences
+  static constexpr int kNodes = NNodes;         ///< number of trie nodes (root included)
+  std::uint8_t actions[NSeq][kHorizon]{};       ///< action k of sequence i
+  std::uint16_t path[NSeq][kHorizon]{};         ///< trie node after step k of sequence i
+  std::uint16_t parent[NNodes]{};               ///< parent node (root: kNone)
+  std::uint8_t action[NNodes]{};                ///< action leading into the node
+  std::uint8_t depth[NNodes]{};                 ///< steps taken (root 0, leaves N)
+  std::uint16_t skip[NNodes]{};                 ///< first node after the subtree (preorder)
+  std::uint16_t first_seq[NNodes]{};            ///< first sequence through the node
+  std::uint16_t end_seq[NNodes]{};              ///< one past the last sequence through the node
+  std::uint16_t inner[NNodes]{};                ///< index among the inner nodes (depth < N), kNone for leaves
+  int inner_count = 0;                          ///< number of inner nodes (root included)
+  int group_begin[3]{};                         ///< first sequence of each group (+ end)
+  bool preorder = false;                        ///< subtrees are contiguous node/sequence ranges
+};
+
+/// Build the table of a set at compile time.
+template <int NSeq, int NNodes>
+constexpr SequenceTable<NSeq, NNodes> build_table(SetKind kind) {
+  SequenceTable<NSeq, NNodes> t{};
+  detail::Scratch s{};
+  int n = 0;
+  for (int g = 0; g < detail::group_count(kind); ++g) {
+    t.group_begin[g] = n;
+    for (int c = 0; c < detail::code_count(); ++c) {
+      if (!detail::in_group(kind, g, c)) { continue; }
+      detail::insert(s, c, t.path[n]);
+      for (int k = 0; k < kHorizon; ++k) { t.actions[n][k] = static_cast<std::uint8_t>(detail::digit(c, k)); }
+      ++n;
+    }
+  }
+  for (int g = detail::group_count(kind); g < 3; ++g) { t.group_begin[g] = n; }
+  t.parent[0] = kNone;
+  for (int i = 0; i < NNodes; ++i) {
+    t.first_seq[i] = kNone;
+    t.end_seq[i] = 0U;
+  }
+  t.first_seq[0] = 0U;
+  t.end_seq[0] = static_cast<std::uint16_t>(NSeq);
+  for (int i = 0; i < NSeq; ++i) {
+    int prev = 0;
+    for (int k = 0; k < kHorizon; ++k) {
+      const int nd = t.path[i][k];
+      t.parent[nd] = static_cast<std::uint16_t>(prev);
+      t.action[nd] = t.actions[i][k];
+      t.depth[nd] = static_cast<std::uint8_t>(k + 1);
+      if (t.first_seq[nd] == kNone) { t.first_seq[nd] = static_cast<std::uint16_t>(i); }
+      t.end_seq[nd] = static_cast<std::uint16_t>(i + 1);
+      prev = nd;
+    }
+  }
+  // Skip pointers and the preorder check: a node's subtree is the run of following nodes that
+  // are deeper than it, and the sequences through it must be exactly [first_seq, end_seq).
+  bool pre = true;
+  for (int i = 0; i < NNodes; ++i) {
+    int j = i + 1;
+    while (j < NNodes && t.depth[j] > t.depth[i]) { ++j; }
+    t.skip[i] = static_cast<std::uint16_t>(j);
+    if (i > 0) {
+      for (int q = t.first_seq[i]; q < t.end_seq[i]; ++q) {
+        if (t.path[q][t.depth[i] - 1] != i) { pre = false; }
+      }
+      if (t.parent[i] >= i) { pre = false; }
+    }
+  }
+  t.preorder = pre;
+  for (int i = 0; i < NNodes; ++i) {
+    if (t.depth[i] < kHorizon) {
+      t.inner[i] = static_cast<std::uint16_t>(t.inner_count);
+      ++t.inner_count;
+    } else {
+      t.inner[i] = kNone;
+    }
+  }
+  return t;
+}
+
+/// Sequence and node counts of the three sets.
+inline constexpr int kOwnLaneSequences = detail::sequence_count(SetKind::kCutinOwnLane);
+inline constexpr int kBetweenLanesSequences = detail::sequence_count(SetKind::kCutinBetweenLanes);
+inline constexpr int kEgoSequences = detail::sequence_count(SetKind::kEgo);
+inline constexpr int kOwnLaneNodes = detail::node_count(SetKind::kCutinOwnLane);
+inline constexpr int kBetweenLanesNodes = detail::node_count(SetKind::kCutinBetweenLanes);
+inline constexpr int kEgoNodes = detail::node_count(SetKind::kEgo);
+
+/// Table types of the three sets.
+using OwnLaneTable = SequenceTable<kOwnLaneSequences, kOwnLaneNodes>;
+using BetweenLanesTable = SequenceTable<kBetweenLanesSequences, kBetweenLanesNodes>;
+using EgoTable = SequenceTable<kEgoSequences, kEgoNodes>;
+
+/// The cut-in's own-lane set (351 sequences), built at compile time.
+inline constexpr OwnLaneTable kOwnLaneTable = build_table<kOwnLaneSequences, kOwnLaneNodes>(SetKind::kCutinOwnLane);
+/// The cut-in's between-lanes set (43 sequences), built at compile time.
+inline constexpr BetweenLanesTable kBetweenLanesTable =
+    build_table<kBetweenLanesSequences, kBetweenLanesNodes>(SetKind::kCutinBetweenLanes);
+/// The ego's set (243 sequences), built at compile time.
+inline constexpr EgoTable kEgoTable = build_table<kEgoSequences, kEgoNodes>(SetKind::kEgo);
+
+/// Inner nodes of the ego trie (those with a subtree to bound).
+inline constexpr int kEgoInnerNodes = kEgoTable.inner_count;
+
+static_assert(kOwnLaneSequences == 351, "PARAMETERS.md: 243 straight + 108 lane change");
+static_assert(kBetweenLanesSequences == 43, "PARAMETERS.md: 27 continue + 16 abort");
+static_assert(kEgoSequences == 243, "PARAMETERS.md: {M, MA, MD}^5");
+static_assert(kEgoTable.preorder, "the ego trie must be in preorder for subtree pruning");
+
+/// Largest cut-in set (sizes the workspace).
+inline constexpr int kMaxCutinSequences = kOwnLaneSequences;
+/// Largest cut-in trie.
+inline constexpr int kMaxCutinNodes = (kOwnLaneNodes > kBetweenLanesNodes) ? kOwnLaneNodes : kBetweenLanesNodes;
+
+}  // namespace ecodrive::game

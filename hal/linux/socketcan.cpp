@@ -1,0 +1,312 @@
+// SocketCAN backend of CanPort.
+#include "ecodrive_hal_linux/socketcan.hpp"
+
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+
+namespace ecodrive::hal {
+
+const char* can_bus_state_name(CanBusState s) {
+  switch (s) {
+    case CanBusState::kErrorActive: return "error_active";
+    case CanBusState::kErrorWarning: return "error_warning";
+    case CanBusState::kErrorPassive: return "error_passive";
+    case CanBusState::kBusOff: return "bus_off";
+  }
+  return "unknown";
+}
+
+ErrorFrameInfo decode_error_frame(const CanFrame& f) {
+  ErrorFrameInfo e{};
+  if ((f.flags & kCanFlagError) == 0U) {
+    return e;
+  }
+  const std::uint32_t cls = f.id;
+  e.bus_off = (cls & CAN_ERR_BUSOFF) != 0U;
+  e.restarted = (cls & CAN_ERR_RESTARTED) != 0U;
+  e.tx_timeout = (cls & CAN_ERR_TX_TIMEOUT) != 0U;
+  e.lost_arbitration = (cls & CAN_ERR_LOSTARB) != 0U;
+  e.protocol = (cls & CAN_ERR_PROT) != 0U;
+  e.no_ack = (cls & CAN_ERR_ACK) != 0U;
+  e.bus_error = (cls & CAN_ERR_BUSERROR) != 0U;
+  if ((cls & CAN_ERR_CRTL) != 0U) {
+    const unsigned c = f.data[1];
+    e.error_passive = (c & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) != 0U;
+    e.error_warning = (c & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING)) != 0U;
+    e.rx_overflow = (c & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW)) != 0U;
+    e.back_to_active = (c & CAN_ERR_CRTL_ACTIVE) != 0U;
+  }
+  if ((cls & CAN_ERR_CNT) != 0U) {
+    e.tx_errors = f.data[6];
+    e.rx_errors = f.data[7];
+  }
+  return e;
+}
+
+CanBusState next_bus_state(CanBusState s, const ErrorFrameInfo& e) {
+  if (e.bus_off) {
+    return CanBusState::kBusOff;
+  }
+  if (e.restarted || e.back_to_active) {
+    return CanBusState::kErrorActive;
+  }
+  if (s == CanBusState::kBusOff) {
+    return s;  // only a restart leaves bus-off
+  }
+  if (e.error_passive) {
+    return CanBusState::kErrorPassive;
+  }
+  if (e.error_warning && s == CanBusState::kErrorActive) {
+    return CanBusState::kErrorWarning;
+  }
+  return s;
+}
+
+std::uint64_t socketcan_now_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000U +
+         static_cast<std::uint64_t>(ts.tv_nsec) / 1000U;
+}
+
+SocketCan::~SocketCan() { close(); }
+
+PortStatus SocketCan::fail(int err) {
+  stats_.last_errno = err;
+  ++stats_.io_errors;
+  return PortStatus::kIoError;
+}
+
+PortStatus SocketCan::open(const SocketCanConfig& config) {
+  close();
+  config_ = config;
+  config_.ifname[sizeof(config_.ifname) - 1U] = '\0';
+  if (config_.num_filters > kSocketCanMaxFilters) {
+    return fail(EINVAL);
+  }
+  const int sock = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (sock < 0) {
+    return fail(errno);
+  }
+  ifreq ifr{};
+  std::memcpy(ifr.ifr_name, config_.ifname, sizeof(config_.ifname) < IFNAMSIZ ? sizeof(config_.ifname) : IFNAMSIZ);
+  ifr.ifr_name[IFNAMSIZ - 1] = '\0';
+  if (::ioctl(sock, SIOCGIFINDEX, &ifr) < 0) {
+    const int err = errno;
+    ::close(sock);
+    return fail(err);
+  }
+  // Filters (an empty list means every data frame).
+  if (config_.num_filters > 0U) {
+    can_filter filters[kSocketCanMaxFilters] = {};
+    for (std::size_t i = 0; i < config_.num_filters; ++i) {
+      const SocketCanFilter& in = config_.filters[i];
+      if (in.extended) {
+        filters[i].can_id = (in.id & CAN_EFF_MASK) | CAN_EFF_FLAG;
+        filters[i].can_mask = (in.mask & CAN_EFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;
+      } else {
+        filters[i].can_id = in.id & CAN_SFF_MASK;
+        filters[i].can_mask = (in.mask & CAN_SFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;
+      }
+    }
+    if (::setsockopt(sock, SOL_CAN_RAW, CAN_RAW_FILTER, filters,
+                     static_cast<socklen_t>(sizeof(can_filter) * config_.num_filters)) < 0) {
+      const int err = errno;
+      ::close(sock);
+      return fail(err);
+    }
+  }
+  const can_err_mask_t err_mask = config_.error_frames ? CAN_ERR_MASK : 0U;
+  const int own = config_.recv_own_msgs ? 1 : 0;
+  const int one = 1;
+  if (::setsockopt(sock, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask)) < 0 ||
+      ::setsockopt(sock, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &own, sizeof(own)) < 0 ||
+      ::setsockopt(sock, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof(one)) < 0 ||
+      ::setsockopt(sock, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof(one)) < 0) {
+    const int err = errno;
+    ::close(sock);
+    return fail(err);
+  }
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = ifr.ifr_ifindex;
+  if (::bind(sock, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) < 0) {
+    const int err = errno;
+    ::close(sock);
+    return fail(err);
+  }
+  fd_ = sock;
+  state_ = CanBusState::kErrorActive;
+  last_drop_count_ = 0;
+  return PortStatus::kOk;
+}
+
+void SocketCan::close() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    fd_ = -1;
+  }
+}
+
+PortStatus SocketCan::reopen() {
+  const SocketCanConfig cfg = config_;
+  const PortStatus st = open(cfg);
+  if (st == PortStatus::kOk) {
+    ++stats_.reopens;
+  }
+  return st;
+}
+
+PortStatus SocketCan::send(const CanFrame& f) {
+  if (fd_ < 0) {
+    return PortStatus::kClosed;
+  }
+  if (!can_frame_well_formed(f) || (f.flags & kCanFlagError) != 0U) {
+    return PortStatus::kInvalidFrame;
+  }
+  if (state_ == CanBusState::kBusOff) {
+    ++stats_.tx_bus_off;
+    return PortStatus::kBusOff;
+  }
+  can_frame cf{};
+  cf.can_id = f.id;
+  if ((f.flags & kCanFlagExtended) != 0U) {
+    cf.can_id |= CAN_EFF_FLAG;
+  }
+  if ((f.flags & kCanFlagRtr) != 0U) {
+    cf.can_id |= CAN_RTR_FLAG;
+  }
+  cf.can_dlc = f.dlc;
+  std::memcpy(cf.data, f.data, sizeof(cf.data));
+  const ssize_t n = ::write(fd_, &cf, sizeof(cf));
+  if (n == static_cast<ssize_t>(sizeof(cf))) {
+    ++stats_.tx_frames;
+    return PortStatus::kOk;
+  }
+  if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
+    ++stats_.tx_would_block;
+    return PortStatus::kWouldBlock;
+  }
+  if (n < 0 && errno == ENETDOWN) {
+    // Interface down or controller stopped (bus-off without auto restart).
+    stats_.last_errno = errno;
+    ++stats_.tx_bus_off;
+    return PortStatus::kBusOff;
+  }
+  return fail(n < 0 ? errno : EIO);
+}
+
+PortStatus SocketCan::receive(CanFrame& f) {
+  if (fd_ < 0) {
+    return PortStatus::kClosed;
+  }
+  // Bounded: consume at most this many error frames per call before returning kEmpty.
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    can_frame cf{};
+    iovec iov{&cf, sizeof(cf)};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof(control);
+    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK) {
+        return PortStatus::kEmpty;
+      }
+      if (errno == EINTR) {
+        continue;
+      }
+      return fail(errno);
+    }
+    if (n != static_cast<ssize_t>(sizeof(cf)) || cf.can_dlc > CAN_MAX_DLEN) {
+      return fail(EPROTO);
+    }
+    std::uint64_t t_us = 0;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMP) {
+        timeval tv{};
+        std::memcpy(&tv, CMSG_DATA(c), sizeof(tv));
+        t_us = static_cast<std::uint64_t>(tv.tv_sec) * 1000000U +
+               static_cast<std::uint64_t>(tv.tv_usec);
+      } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+        std::uint32_t drops = 0;
+        std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
+        stats_.rx_kernel_drops += static_cast<std::uint32_t>(drops - last_drop_count_);
+        last_drop_count_ = drops;
+      }
+    }
+    if (t_us == 0U) {
+      t_us = socketcan_now_us();
+    }
+    CanFrame out{};
+    out.timestamp_us = t_us;
+    out.dlc = cf.can_dlc;
+    std::memcpy(out.data, cf.data, sizeof(out.data));
+    if ((cf.can_id & CAN_ERR_FLAG) != 0U) {
+      out.flags = kCanFlagError;
+      out.id = cf.can_id & CAN_ERR_MASK;
+      ++stats_.rx_error_frames;
+      const ErrorFrameInfo e = decode_error_frame(out);
+      const CanBusState before = state_;
+      state_ = next_bus_state(state_, e);
+      if (state_ == CanBusState::kBusOff && before != CanBusState::kBusOff) {
+        ++stats_.bus_off_events;
+      }
+      if (state_ == CanBusState::kErrorPassive && before != CanBusState::kErrorPassive) {
+        ++stats_.error_passive_events;
+      }
+      if (e.restarted) {
+        ++stats_.restarts;
+      }
+      if (config_.deliver_error_frames) {
+        f = out;
+        return PortStatus::kOk;
+      }
+      continue;
+    }
+    if ((cf.can_id & CAN_EFF_FLAG) != 0U) {
+      out.flags = kCanFlagExtended;
+      out.id = cf.can_id & CAN_EFF_MASK;
+    } else {
+      out.id = cf.can_id & CAN_SFF_MASK;
+    }
+    if ((cf.can_id & CAN_RTR_FLAG) != 0U) {
+      out.flags = static_cast<std::uint8_t>(out.flags | kCanFlagRtr);
+    }
+    ++stats_.rx_frames;
+    f = out;
+    return PortStatus::kOk;
+  }
+  return PortStatus::kEmpty;
+}
+
+namespace {
+PortStatus socketcan_send(void* self, const CanFrame& f) {
+  return static_cast<SocketCan*>(self)->send(f);
+}
+PortStatus socketcan_receive(void* self, CanFrame& f) {
+  return static_cast<SocketCan*>(self)->receive(f);
+}
+}  // namespace
+
+CanPort SocketCan::port() {
+  CanPort p{};
+  p.self = this;
+  p.send = &socketcan_send;
+  p.receive = &socketcan_receive;
+  return p;
+}
+
+}  // namespace ecodrive::hal

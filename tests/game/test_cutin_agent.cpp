@@ -1,0 +1,154 @@
+// SIL cut-in agent: 2 Hz re-solve with zero-order hold, seeded noise, OVM after the cut-in, and
+// the closed-loop smoke runs against an ego at constant speed (PARAMETERS.md crossing times).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "ecodrive/game/game.hpp"
+#include "ecodrive_sil/cutin_agent.hpp"
+#include "ecodrive_sil/traffic.hpp"
+
+namespace ecodrive::sil {
+namespace {
+
+using game::Role;
+
+struct SmokeRun {
+  double cross_t = -1.0;     // first sample with |l_c - l_0| <= W_lane / 2
+  double cross_ds = 0.0;     // s_c - s_0 at that sample
+  double finished_t = -1.0;  // |l - l_target| < delta_l
+  double first_overlap_t = -1.0;  // first box overlap with the ego
+  int overlap_samples = 0;
+  double final_ds = 0.0;     // s_c - s_0 at t_f
+  double final_l = 0.0;
+  int solves = 0;
+  VehicleState final_x{};
+};
+
+SmokeRun smoke(Role role, double s1, std::uint64_t seed, bool noise = true) {
+  AgentConfig cfg{};
+  cfg.role = role;
+  cfg.seed = seed;
+  cfg.noise = noise;
+  const Geometry& g = cfg.geometry;
+  CutinScenarioConfig sc{};
+  sc.cutin_s0 = s1;
+  game::GameScene world = cutin_scenario(g, cfg.game, sc);
+  CutinAgent a;
+  agent_reset(a, cfg, world.cutin);
+  SmokeRun r{};
+  for (int i = 0; i < 150; ++i) {
+    const double t = 0.1 * i;
+    const VehicleState x = agent_step(a, world, t, 0.1);
+    world.cutin = x;
+    world.ego = kinematics_step(world.ego, VehicleInput{0.0, 0.0}, 0.1);  // constant-speed ego
+    traffic_advance(world, 0.1);
+    const double tn = t + 0.1;
+    if (r.cross_t < 0.0 && std::fabs(x.l - world.ego.l) <= 0.5 * g.lane_width_m) {
+      r.cross_t = tn;
+      r.cross_ds = x.s - world.ego.s;
+    }
+    if (std::fabs(x.s - world.ego.s) < g.length_m && std::fabs(x.l - world.ego.l) < g.width_m) {
+      if (r.first_overlap_t < 0.0) { r.first_overlap_t = tn; }
+      ++r.overlap_samples;
+    }
+  }
+  r.finished_t = a.finished_t;
+  r.final_ds = a.x.s - world.ego.s;
+  r.final_l = a.x.l;
+  r.solves = a.solves;
+  r.final_x = a.x;
+  return r;
+}
+
+void print(const char* what, const SmokeRun& r) {
+  std::printf("%-26s cross %.1f s (ds %+.1f m), finished %.1f s, final ds %+.1f m, l %.2f, "
+              "overlap samples %d (first %.1f s), solves %d\n",
+              what, r.cross_t, r.cross_ds, r.finished_t, r.final_ds, r.final_l, r.overlap_samples,
+              r.first_overlap_t, r.solves);
+}
+
+TEST(CutinAgent, InFrontLeaderCrossesAtOneSecondFollowerLater) {
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const SmokeRun lead = smoke(Role::kLeader, 30.0, seed);
+    const SmokeRun fol = smoke(Role::kFollower, 30.0, seed);
+    print("in front, leader", lead);
+    print("in front, follower", fol);
+    EXPECT_NEAR(lead.cross_t, 1.0, 0.15) << "PARAMETERS.md: about 1.0 s";
+    EXPECT_GE(fol.cross_t, 1.5 - 1e-9);
+    EXPECT_LE(fol.cross_t, 3.0 + 1e-9);
+    EXPECT_GT(lead.cross_ds, 0.0);  // both cut in front of the ego
+    EXPECT_GT(fol.cross_ds, 0.0);
+    // After the cut-in: back on the lane centre, following vehicle 2.
+    EXPECT_NEAR(lead.final_l, 0.0, 0.1);
+    EXPECT_NEAR(fol.final_l, 0.0, 0.1);
+  }
+}
+
+TEST(CutinAgent, FromBehindBothRolesCutInBehind) {
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    for (Role role : {Role::kLeader, Role::kFollower}) {
+      const SmokeRun r = smoke(role, 0.0, seed);
+      print(role == Role::kLeader ? "behind, leader" : "behind, follower", r);
+      ASSERT_GT(r.cross_t, 0.0);
+      EXPECT_LT(r.cross_ds, 0.0) << "crosses behind the ego";
+      EXPECT_LT(r.final_ds, -10.0);
+      EXPECT_NEAR(r.final_l, 0.0, 0.1);
+    }
+  }
+}
+
+TEST(CutinAgent, RePlansAtTwoHertzAndHoldsTheAction) {
+  AgentConfig cfg{};
+  cfg.role = Role::kFollower;
+  cfg.noise = false;
+  game::GameScene world = cutin_scenario(cfg.geometry, cfg.game, CutinScenarioConfig{});
+  CutinAgent a;
+  agent_reset(a, cfg, world.cutin);
+  int solves_before = 0;
+  game::Action held = game::Action::kMaintain;
+  for (int i = 0; i < 30 && a.phase == AgentPhase::kGame; ++i) {
+    agent_step(a, world, 0.1 * i, 0.1);
+    world.cutin = a.x;
+    const bool replan_instant = (i % 5) == 0;
+    EXPECT_EQ(a.solves, solves_before + (replan_instant ? 1 : 0)) << "step " << i;
+    if (!replan_instant) { EXPECT_EQ(a.held_action, held) << "zero-order hold, step " << i; }
+    EXPECT_EQ(a.held_action, game::cutin_action(a.last_solution, cfg.role, 0));
+    solves_before = a.solves;
+    held = a.held_action;
+  }
+  EXPECT_GT(a.solves, 1);
+  // After the cut-in the agent stops solving.
+  const int solves_done = a.solves;
+  for (int i = 30; i < 60; ++i) { agent_step(a, world, 0.1 * i, 0.1); }
+  EXPECT_EQ(a.phase, AgentPhase::kFollow);
+  EXPECT_EQ(a.solves, solves_done);
+}
+
+TEST(CutinAgent, NoiseIsSeeded) {
+  const SmokeRun a = smoke(Role::kLeader, 30.0, 11U);
+  const SmokeRun b = smoke(Role::kLeader, 30.0, 11U);
+  const SmokeRun c = smoke(Role::kLeader, 30.0, 12U);
+  const SmokeRun quiet = smoke(Role::kLeader, 30.0, 11U, false);
+  EXPECT_EQ(a.final_x.s, b.final_x.s);
+  EXPECT_EQ(a.final_x.l, b.final_x.l);
+  EXPECT_NE(a.final_x.s, c.final_x.s);
+  EXPECT_NE(a.final_x.s, quiet.final_x.s);
+}
+
+TEST(CutinAgent, BehindLeaderOverlapIsReportedNotHidden) {
+  // PARAMETERS.md: with omega5 = 40 the leader-role agent clips the ego's rear corner while
+  // merging behind it. The smoke run must see it when it happens; print the counts.
+  int runs_with_overlap = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const SmokeRun r = smoke(Role::kLeader, 0.0, seed);
+    runs_with_overlap += (r.overlap_samples > 0) ? 1 : 0;
+    if (r.overlap_samples > 0) { EXPECT_LT(r.first_overlap_t, 3.0); }
+  }
+  std::printf("behind, leader: %d of 10 runs overlap the ego's box\n", runs_with_overlap);
+  SUCCEED();
+}
+
+}  // namespace
+}  // namespace ecodrive::sil

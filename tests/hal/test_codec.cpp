@@ -1,0 +1,265 @@
+// Codec: bit packing, quantisation bounds and range errors for every DBC signal, typed messages.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "ecodrive_hal/messages.hpp"
+#include "ecodrive_hal/signal.hpp"
+
+namespace ecodrive::hal {
+namespace {
+
+bool is_e2e(const SignalSpec& s) {
+  return std::strcmp(s.name, "E2E_CRC") == 0 || std::strcmp(s.name, "E2E_Counter") == 0;
+}
+
+TEST(SignalBits, IntelLayoutMatchesHandPackedBytes) {
+  // 12-bit little-endian field at bit 4: value 0xABC -> byte0 bits 4..7 = 0xC, byte1 = 0xAB.
+  const SignalSpec s{"x", 4, 12, true, false, 1.0, 0.0, 0.0, 4095.0, 0, 4095};
+  std::uint8_t d[8] = {0x0F, 0, 0, 0, 0, 0, 0, 0};
+  signal_put_bits(d, s, 0xABCU);
+  EXPECT_EQ(d[0], 0xCF);
+  EXPECT_EQ(d[1], 0xAB);
+  EXPECT_EQ(signal_get_bits(d, s), 0xABCU);
+}
+
+TEST(SignalBits, MotorolaLayoutMatchesHandPackedBytes) {
+  // 12-bit big-endian field, MSB at bit 7 (start_bit 7): 0xABC -> byte0 = 0xAB, byte1 high = 0xC.
+  const SignalSpec s{"x", 7, 12, false, false, 1.0, 0.0, 0.0, 4095.0, 0, 4095};
+  std::uint8_t d[8] = {0, 0x05, 0, 0, 0, 0, 0, 0};
+  signal_put_bits(d, s, 0xABCU);
+  EXPECT_EQ(d[0], 0xAB);
+  EXPECT_EQ(d[1], 0xC5);
+  EXPECT_EQ(signal_get_bits(d, s), 0xABCU);
+}
+
+TEST(SignalBits, SignedFieldSignExtends) {
+  const SignalSpec s{"x", 3, 5, true, true, 1.0, 0.0, -16.0, 15.0, -16, 15};
+  std::uint8_t d[8] = {};
+  ASSERT_EQ(signal_encode_raw(d, s, -3), CodecStatus::kOk);
+  std::int64_t raw = 0;
+  ASSERT_EQ(signal_decode_raw(d, s, raw), CodecStatus::kOk);
+  EXPECT_EQ(raw, -3);
+  EXPECT_EQ(d[0], static_cast<std::uint8_t>((32 - 3) << 3));
+}
+
+// Every signal of every message: min, max, zero (if in range) and many interior values round-trip
+// within half a quantisation step, without touching other bits.
+TEST(EverySignal, RoundTripWithinHalfStep) {
+  for (const MessageSpec& m : kMessages) {
+    for (std::size_t i = 0; i < m.num_signals; ++i) {
+      const SignalSpec& s = m.signals[i];
+      SCOPED_TRACE(std::string(m.name) + "." + s.name);
+      const int n = 997;
+      for (int k = 0; k <= n + 1; ++k) {
+        double v = s.minimum + (s.maximum - s.minimum) * (static_cast<double>(k) / n);
+        if (k == n + 1) v = (s.minimum <= 0.0 && s.maximum >= 0.0) ? 0.0 : s.minimum;
+        if (v > s.maximum) v = s.maximum;
+        std::uint8_t d[8];
+        std::memset(d, 0xA5, sizeof(d));
+        std::uint8_t before[8];
+        std::memcpy(before, d, sizeof(d));
+        ASSERT_EQ(signal_encode(d, s, v), CodecStatus::kOk) << v;
+        double back = 0.0;
+        ASSERT_EQ(signal_decode(d, s, back), CodecStatus::kOk) << v;
+        EXPECT_LE(std::fabs(back - v), 0.5 * s.factor * (1.0 + 1e-9)) << v;
+        EXPECT_GE(back, s.minimum - 1e-9);
+        EXPECT_LE(back, s.maximum + 1e-9);
+        // Bits outside the field are untouched.
+        std::uint8_t cleared_a[8];
+        std::uint8_t cleared_b[8];
+        std::memcpy(cleared_a, d, 8);
+        std::memcpy(cleared_b, before, 8);
+        signal_put_bits(cleared_a, s, 0);
+        signal_put_bits(cleared_b, s, 0);
+        EXPECT_EQ(std::memcmp(cleared_a, cleared_b, 8), 0);
+      }
+    }
+  }
+}
+
+TEST(EverySignal, OutOfRangeAndNonFiniteRejected) {
+  for (const MessageSpec& m : kMessages) {
+    for (std::size_t i = 0; i < m.num_signals; ++i) {
+      const SignalSpec& s = m.signals[i];
+      SCOPED_TRACE(std::string(m.name) + "." + s.name);
+      std::uint8_t d[8] = {};
+      EXPECT_EQ(signal_encode(d, s, s.maximum + s.factor), CodecStatus::kOutOfRange);
+      EXPECT_EQ(signal_encode(d, s, s.minimum - s.factor), CodecStatus::kOutOfRange);
+      EXPECT_EQ(signal_encode(d, s, 1e300), CodecStatus::kOutOfRange);
+      EXPECT_EQ(signal_encode(d, s, std::numeric_limits<double>::quiet_NaN()),
+                CodecStatus::kNotFinite);
+      EXPECT_EQ(signal_encode(d, s, std::numeric_limits<double>::infinity()),
+                CodecStatus::kNotFinite);
+      EXPECT_EQ(signal_encode_raw(d, s, s.raw_max + 1), CodecStatus::kOutOfRange);
+      EXPECT_EQ(signal_encode_raw(d, s, s.raw_min - 1), CodecStatus::kOutOfRange);
+      // A raw field beyond the declared range (where the bits can hold one) fails on decode.
+      const std::int64_t field_max =
+          s.is_signed ? (std::int64_t{1} << (s.length - 1)) - 1
+                      : static_cast<std::int64_t>((std::uint64_t{1} << s.length) - 1U);
+      if (s.raw_max < field_max) {
+        signal_put_bits(d, s, static_cast<std::uint64_t>(s.raw_max + 1));
+        std::int64_t raw = 0;
+        EXPECT_EQ(signal_decode_raw(d, s, raw), CodecStatus::kOutOfRange);
+      }
+      if (s.is_signed && s.raw_min > -(std::int64_t{1} << (s.length - 1))) {
+        signal_put_bits(d, s, static_cast<std::uint64_t>(s.raw_min - 1));
+        double phys = 0.0;
+        EXPECT_EQ(signal_decode(d, s, phys), CodecStatus::kOutOfRange);
+      }
+    }
+  }
+}
+
+TEST(Messages, IdsAreUniqueAndIndexed) {
+  for (std::size_t i = 0; i < kNumMessages; ++i) {
+    EXPECT_EQ(message_index(kMessages[i].id), static_cast<int>(i));
+    for (std::size_t j = i + 1; j < kNumMessages; ++j) {
+      EXPECT_NE(kMessages[i].id, kMessages[j].id);
+      EXPECT_NE(kMessages[i].data_id, kMessages[j].data_id);
+    }
+  }
+  EXPECT_EQ(message_index(0x7FF), -1);
+}
+
+TEST(Messages, EgoStateRoundTrip) {
+  EgoState e{};
+  e.ego_speed_mps = 20.004;
+  e.ego_accel_mps2 = -1.2346;
+  CanFrame f{};
+  ASSERT_TRUE(encode(e, f).ok());
+  EXPECT_EQ(f.id, kEgoStateId);
+  EXPECT_EQ(f.dlc, 8);
+  EgoState back{};
+  ASSERT_TRUE(decode(f, back).ok());
+  EXPECT_NEAR(back.ego_speed_mps, 20.0, 1e-9);
+  EXPECT_NEAR(back.ego_accel_mps2, -1.235, 1e-9);  // nearest step
+}
+
+TEST(Messages, ObjectEverySlotRoundTrip) {
+  for (std::size_t slot = 0; slot < kNumObjectSlots; ++slot) {
+    Object o{};
+    o.obj_quality = 5;
+    o.obj_id = static_cast<std::uint8_t>(10 + slot);
+    o.obj_dist_long_m = 30.0 + static_cast<double>(slot);
+    o.obj_rel_speed_mps = -4.0;
+    o.obj_lat_offset_m = 4.0;
+    o.obj_meas_age_s = 0.1;
+    CanFrame f{};
+    ASSERT_TRUE(encode(o, slot, f).ok());
+    EXPECT_EQ(f.id, kObjectIds[slot]);
+    Object back{};
+    std::size_t got = 99;
+    ASSERT_TRUE(decode(f, back, got).ok());
+    EXPECT_EQ(got, slot);
+    EXPECT_EQ(back.obj_quality, 5);
+    EXPECT_EQ(back.obj_id, o.obj_id);
+    EXPECT_NEAR(back.obj_dist_long_m, o.obj_dist_long_m, 0.01);
+    EXPECT_NEAR(back.obj_rel_speed_mps, -4.0, 0.005);
+    EXPECT_NEAR(back.obj_lat_offset_m, 4.0, 0.01);
+    EXPECT_NEAR(back.obj_meas_age_s, 0.1, 0.025);
+  }
+  Object o{};
+  CanFrame f{};
+  EXPECT_EQ(encode(o, kNumObjectSlots, f).status, CodecStatus::kBadSlot);
+}
+
+TEST(Messages, ControllerOutputHeartbeatSyncRoundTrip) {
+  ControllerOutput c{};
+  c.desired_accel_mps2 = -5.999;
+  c.ctrl_mode = CtrlMode::kCutInAware;
+  c.p_leader = 0.731;
+  c.cut_in_flag = true;
+  c.predecessor_id = kPredecessorIdNone;
+  CanFrame f{};
+  ASSERT_TRUE(encode(c, f).ok());
+  ControllerOutput cb{};
+  ASSERT_TRUE(decode(f, cb).ok());
+  EXPECT_NEAR(cb.desired_accel_mps2, -5.999, 1e-9);
+  EXPECT_EQ(cb.ctrl_mode, CtrlMode::kCutInAware);
+  EXPECT_NEAR(cb.p_leader, 0.731, 1e-9);
+  EXPECT_TRUE(cb.cut_in_flag);
+  EXPECT_EQ(cb.predecessor_id, kPredecessorIdNone);
+
+  Heartbeat h{};
+  h.loop_overruns = 255;
+  h.rejected_frames = 4095;
+  h.qp_status = QpStatus::kIterationLimit;
+  h.qp_iterations = 200;
+  h.fallback_reason = FallbackReason::kQpFailed;
+  h.step_time_us = 65535;
+  ASSERT_TRUE(encode(h, f).ok());
+  Heartbeat hb{};
+  ASSERT_TRUE(decode(f, hb).ok());
+  EXPECT_EQ(hb.loop_overruns, 255);
+  EXPECT_EQ(hb.rejected_frames, 4095);
+  EXPECT_EQ(hb.qp_status, QpStatus::kIterationLimit);
+  EXPECT_EQ(hb.qp_iterations, 200);
+  EXPECT_EQ(hb.fallback_reason, FallbackReason::kQpFailed);
+  EXPECT_EQ(hb.step_time_us, 65535);
+
+  SilSync s{};
+  s.sync_cmd = SyncCmd::kStop;
+  s.step_counter = 4294967295U;
+  ASSERT_TRUE(encode(s, f).ok());
+  SilSync sb{};
+  ASSERT_TRUE(decode(f, sb).ok());
+  EXPECT_EQ(sb.sync_cmd, SyncCmd::kStop);
+  EXPECT_EQ(sb.step_counter, 4294967295U);
+}
+
+TEST(Messages, EncodeErrorsNameTheSignal) {
+  EgoState e{};
+  e.ego_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  CanFrame f{};
+  f.id = 0x123;
+  CodecResult r = encode(e, f);
+  EXPECT_EQ(r.status, CodecStatus::kNotFinite);
+  EXPECT_EQ(r.signal, static_cast<std::int8_t>(EgoStateSignal::kEgoSpeed));
+  EXPECT_EQ(f.id, 0x123U);  // output untouched on failure
+  e.ego_speed_mps = 10.0;
+  e.ego_accel_mps2 = -20.0;
+  r = encode(e, f);
+  EXPECT_EQ(r.status, CodecStatus::kOutOfRange);
+  EXPECT_EQ(r.signal, static_cast<std::int8_t>(EgoStateSignal::kEgoAccel));
+  ControllerOutput c{};
+  c.ctrl_mode = static_cast<CtrlMode>(7);  // not in the DBC value table
+  r = encode(c, f);
+  EXPECT_EQ(r.status, CodecStatus::kOutOfRange);
+  EXPECT_EQ(r.signal, static_cast<std::int8_t>(ControllerOutputSignal::kCtrlMode));
+  c.ctrl_mode = CtrlMode::kEcoMpc;
+  c.p_leader = 1.01;
+  EXPECT_EQ(encode(c, f).signal, static_cast<std::int8_t>(ControllerOutputSignal::kPLeader));
+}
+
+TEST(Messages, DecodeRejectsWrongFrame) {
+  EgoState e{};
+  CanFrame f{};
+  ASSERT_TRUE(encode(e, f).ok());
+  EgoState out{};
+  out.ego_speed_mps = 42.0;
+  CanFrame g = f;
+  g.dlc = 7;
+  EXPECT_EQ(decode(g, out).status, CodecStatus::kWrongDlc);
+  g = f;
+  g.id = kHeartbeatId;
+  EXPECT_EQ(decode(g, out).status, CodecStatus::kWrongId);
+  g = f;
+  g.flags = kCanFlagExtended;
+  EXPECT_EQ(decode(g, out).status, CodecStatus::kWrongId);
+  // Raw speed 16383 (> 15000 = 150 m/s) is out of range; the output stays untouched.
+  g = f;
+  signal_put_bits(g.data, kMessages[static_cast<int>(MessageIndex::kEgoState)].signals[2], 16383);
+  const CodecResult r = decode(g, out);
+  EXPECT_EQ(r.status, CodecStatus::kOutOfRange);
+  EXPECT_EQ(r.signal, static_cast<std::int8_t>(EgoStateSignal::kEgoSpeed));
+  EXPECT_EQ(out.ego_speed_mps, 42.0);
+  Object o{};
+  std::size_t slot = 0;
+  EXPECT_EQ(decode(f, o, slot).status, CodecStatus::kWrongId);
+}
+
+}  // namespace
+}  // namespace ecodrive::hal

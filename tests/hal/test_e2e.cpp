@@ -1,0 +1,112 @@
+// E2E protection: CRC-8 SAE J1850 reference vectors, frame protection, alive counter verdicts.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "ecodrive_hal/e2e.hpp"
+#include "ecodrive_hal/messages.hpp"
+#include "ecodrive_hal/tx.hpp"
+
+namespace ecodrive::hal {
+namespace {
+
+TEST(Crc8SaeJ1850, StandardCheckValue) {
+  const char* s = "123456789";
+  EXPECT_EQ(crc8_sae_j1850(reinterpret_cast<const std::uint8_t*>(s), std::strlen(s)), 0x4B);
+}
+
+TEST(Crc8SaeJ1850, AutosarCrcLibraryVectors) {
+  // AUTOSAR SWS CRC Library, CRC8 (SAE J1850) examples.
+  struct V {
+    std::uint8_t d[9];
+    std::size_t n;
+    std::uint8_t crc;
+  };
+  const V v[] = {{{0x00, 0x00, 0x00, 0x00}, 4, 0x59},
+                 {{0xF2, 0x01, 0x83}, 3, 0x37},
+                 {{0x0F, 0xAA, 0x00, 0x55}, 4, 0x79},
+                 {{0x00, 0xFF, 0x55, 0x11}, 4, 0xB8},
+                 {{0x33, 0x22, 0x55, 0xAA, 0xBB, 0xCC, 0xDD, 0xEE, 0xFF}, 9, 0xCB},
+                 {{0x92, 0x6B, 0x55}, 3, 0x8C},
+                 {{0xFF, 0xFF, 0xFF, 0xFF}, 4, 0x74}};
+  for (const V& x : v) {
+    EXPECT_EQ(crc8_sae_j1850(x.d, x.n), x.crc);
+  }
+}
+
+CanFrame sample_frame() {
+  EgoState e{};
+  e.ego_speed_mps = 19.87;
+  e.ego_accel_mps2 = 0.321;
+  CanFrame f{};
+  EXPECT_TRUE(encode(e, f).ok());
+  return f;
+}
+
+TEST(E2eFrame, ProtectThenCheckAndCounterField) {
+  CanFrame f = sample_frame();
+  const std::uint16_t id = message_spec(MessageIndex::kEgoState).data_id;
+  const std::uint8_t high_nibble = f.data[1] & 0xF0U;
+  e2e_protect(f, id, 13);
+  EXPECT_TRUE(e2e_crc_ok(f, id));
+  EXPECT_EQ(e2e_counter(f), 13);
+  EXPECT_EQ(f.data[1] & 0xF0U, high_nibble);  // the signal sharing byte 1 is preserved
+  // The CRC covers the data id (low, high) and bytes 1..7.
+  std::uint8_t buf[9] = {static_cast<std::uint8_t>(id & 0xFF), static_cast<std::uint8_t>(id >> 8)};
+  std::memcpy(buf + 2, f.data + 1, 7);
+  EXPECT_EQ(f.data[0], crc8_sae_j1850(buf, 9));
+  EXPECT_FALSE(e2e_crc_ok(f, static_cast<std::uint16_t>(id + 1)));  // masquerade detected
+}
+
+TEST(E2eFrame, EverySingleBitFlipIsDetected) {
+  CanFrame f = sample_frame();
+  const std::uint16_t id = message_spec(MessageIndex::kEgoState).data_id;
+  e2e_protect(f, id, 3);
+  for (int bit = 0; bit < 64; ++bit) {
+    CanFrame g = f;
+    g.data[bit / 8] = static_cast<std::uint8_t>(g.data[bit / 8] ^ (1U << (bit % 8)));
+    EXPECT_FALSE(e2e_crc_ok(g, id)) << bit;
+  }
+  CanFrame g = f;
+  g.dlc = 7;
+  EXPECT_FALSE(e2e_crc_ok(g, id));
+}
+
+TEST(AliveCounter, Verdicts) {
+  CounterState st{};
+  EXPECT_EQ(counter_check(st, 14, 2), CounterVerdict::kFirst);
+  EXPECT_EQ(counter_check(st, 15, 2), CounterVerdict::kOk);
+  EXPECT_EQ(counter_check(st, 0, 2), CounterVerdict::kOk);  // wraps 15 -> 0
+  EXPECT_EQ(counter_check(st, 0, 2), CounterVerdict::kRepeated);
+  EXPECT_EQ(counter_check(st, 2, 2), CounterVerdict::kOkLost);
+  EXPECT_EQ(st.last_delta, 2);
+  EXPECT_EQ(counter_check(st, 6, 2), CounterVerdict::kJump);
+  EXPECT_EQ(counter_check(st, 7, 2), CounterVerdict::kOk);  // resynchronised on the jump
+  EXPECT_EQ(counter_check(st, 8, 1), CounterVerdict::kOk);
+  EXPECT_EQ(counter_check(st, 10, 1), CounterVerdict::kJump);
+}
+
+TEST(Transmitter, CountersAdvancePerMessageAndWrap) {
+  Transmitter t{};
+  EgoState e{};
+  Heartbeat h{};
+  CanFrame f{};
+  for (int k = 0; k < 20; ++k) {
+    ASSERT_TRUE(tx_encode(t, e, f).ok());
+    EXPECT_EQ(e2e_counter(f), k % 16);
+    EXPECT_TRUE(e2e_crc_ok(f, message_spec(MessageIndex::kEgoState).data_id));
+  }
+  ASSERT_TRUE(tx_encode(t, h, f).ok());
+  EXPECT_EQ(e2e_counter(f), 0);  // independent counter per message
+  CanFrame unknown{};
+  unknown.id = 0x7AB;
+  unknown.dlc = 8;
+  EXPECT_EQ(tx_protect(t, unknown), CodecStatus::kWrongId);
+  Object o{};
+  ASSERT_TRUE(tx_encode_object(t, o, 3, f).ok());
+  EXPECT_EQ(f.id, kObjectIds[3]);
+  EXPECT_TRUE(e2e_crc_ok(f, message_spec(MessageIndex::kObject_3).data_id));
+}
+
+}  // namespace
+}  // namespace ecodrive::hal

@@ -1,0 +1,63 @@
+#!/usr/bin/python3
+"""Checks that the DBC reader and the code generator reject bad message definitions with a named
+error instead of generating wrong code. Usage: test_dbc_codegen.py <hal/ecodrive.dbc>"""
+import os
+import re
+import sys
+import tempfile
+
+sys.dont_write_bytecode = True  # never write __pycache__ into the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import dbc  # noqa: E402
+import dbc_codegen  # noqa: E402
+
+GOOD_EGO = ' SG_ EgoSpeed : 12|14@1+ (0.01,0) [0|150] "m/s" ECU'
+CASES = {
+    "overlap": (GOOD_EGO, ' SG_ EgoSpeed : 10|14@1+ (0.01,0) [0|150] "m/s" ECU', "overlaps"),
+    "outside payload": (GOOD_EGO, ' SG_ EgoSpeed : 60|14@1+ (0.01,0) [0|150] "m/s" ECU',
+                        "outside the payload"),
+    "range too big for the field": (GOOD_EGO, ' SG_ EgoSpeed : 12|14@1+ (0.01,0) [0|200] "m/s" ECU',
+                                    "does not fit"),
+    "range not a multiple of the step": (GOOD_EGO,
+                                         ' SG_ EgoSpeed : 12|14@1+ (0.01,0) [0|150.005] "m/s" ECU',
+                                         "not a multiple"),
+    "unknown unit": (GOOD_EGO, ' SG_ EgoSpeed : 12|14@1+ (0.01,0) [0|150] "km/h" ECU', "unit"),
+    "multiplexed signal": (GOOD_EGO, ' SG_ EgoSpeed m0 : 12|14@1+ (0.01,0) [0|150] "m/s" ECU',
+                           "multiplexing"),
+    "missing E2E CRC": (' SG_ E2E_CRC : 0|8@1+ (1,0) [0|255] "" ECU',
+                        ' SG_ E2E_Crc : 0|8@1+ (1,0) [0|255] "" ECU', "E2E_CRC"),
+    "short frame": ("BO_ 256 EgoState: 8 VEHICLE", "BO_ 256 EgoState: 6 VEHICLE", ""),
+}
+
+
+def main(argv):
+    text = open(argv[1], encoding="utf-8").read()
+    # The real DBC generates.
+    dbc_codegen.generate(dbc.load(argv[1]), "ecodrive.dbc")
+    failed = 0
+    for name, (old, new, expect) in CASES.items():
+        first_ego = text.index("BO_ 256 EgoState")
+        head, tail = text[:first_ego], text[first_ego:]
+        assert old in tail, name
+        bad = head + tail.replace(old, new, 1)
+        with tempfile.NamedTemporaryFile("w", suffix=".dbc", delete=False) as f:
+            f.write(bad)
+            path = f.name
+        try:
+            dbc_codegen.generate(dbc.load(path), "bad.dbc")
+            print(f"FAIL {name}: accepted")
+            failed += 1
+        except dbc.DbcError as e:
+            if expect and not re.search(re.escape(expect), str(e)):
+                print(f"FAIL {name}: wrong error: {e}")
+                failed += 1
+            else:
+                print(f"PASS {name}: {e}")
+        finally:
+            os.unlink(path)
+    print(f"{len(CASES) - failed} passed, {failed} failed")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
