@@ -1,8 +1,2 @@
 # Host tools. Each subfolder with a CMakeLists.txt is one tool.
-file(GLOB children LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-list(SORT children)
-foreach(child ${children})
-  if(IS_DIRECTORY ${child} AND EXISTS ${child}/CMakeLists.txt)
-    add_subdirectory(${child})
-  endif()
-endforeach()
+ecodrive_add_child_directories()

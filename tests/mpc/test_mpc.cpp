@@ -123,6 +123,16 @@ TEST(MpcClosedLoop, EveryQpOfThePaperRunsSatisfiesKktAndWarmEqualsCold) {
   EXPECT_EQ(checked, 3 * 150);
 }
 
+// One predecessor at (s0, v0), constant speed, safety enforced.
+MpcTargets one_predecessor(double s0, double v0) {
+  MpcTargets t;
+  t.count = 1;
+  t.probability[0] = 1.0;
+  t.enforce_safety[0] = true;
+  predict_constant_speed(t.prediction[0], s0, v0, 0.1);
+  return t;
+}
+
 TEST(MpcCondensation, PlanMatchesForwardSimulationOfItsAccelerations) {
   auto mpc = std::make_unique<MpcController>();
   const ModelParams p = paper_fit();
@@ -131,11 +141,7 @@ TEST(MpcCondensation, PlanMatchesForwardSimulationOfItsAccelerations) {
   ego.s = 0.0;
   ego.v = 20.0;
   for (int i = 0; i < 6; ++i) { ego.past_accel[i] = -0.1 * i; }
-  MpcTargets t;
-  t.count = 1;
-  t.probability[0] = 1.0;
-  t.enforce_safety[0] = true;
-  predict_constant_speed(t.prediction[0], 40.0, 16.0, 0.1);  // close: safety rows bind
+  const MpcTargets t = one_predecessor(40.0, 16.0);  // close: safety rows bind
   MpcOutput out;
   mpc_solve(*mpc, ego, t, out);
   ASSERT_EQ(out.qp.status, qp::Status::kOptimal);
@@ -165,11 +171,7 @@ TEST(MpcSoftSafety, InfeasibleHardSafetyStillGivesAFullBrakingCommand) {
   ASSERT_TRUE(mpc_configure(*mpc, p.mpc, p.powertrain.saturation, p.geometry, 6));
   MpcEgo ego;
   ego.v = 20.0;
-  MpcTargets t;
-  t.count = 1;
-  t.probability[0] = 1.0;
-  t.enforce_safety[0] = true;
-  predict_constant_speed(t.prediction[0], 8.0, 10.0, 0.1);  // a vehicle 3 m ahead, 10 m/s slower
+  const MpcTargets t = one_predecessor(8.0, 10.0);  // a vehicle 3 m ahead, 10 m/s slower
   MpcOutput out;
   mpc_solve(*mpc, ego, t, out);
   ASSERT_EQ(out.qp.status, qp::Status::kOptimal);
