@@ -1,6 +1,8 @@
 // The 10 Hz control step (Algorithm alg:eco_driving) and the baselines.
 #include "ecodrive/controller.hpp"
 
+#include <cmath>
+
 #include "ecodrive/cutin_prediction.hpp"
 #include "ecodrive/ovm.hpp"
 #include "ecodrive/profile.hpp"
@@ -13,7 +15,7 @@ constexpr game::Role kRoles[2] = {game::Role::kLeader, game::Role::kFollower};
 // Game solves happen at the 2 Hz instants t = 0, 0.5, 1.0, ... (same grid as the cut-in agent).
 bool is_game_instant(const ModelParams& p, double t_s) {
   const double ratio = t_s / p.game.replan_period_s;
-  const double nearest = static_cast<double>(static_cast<long>(ratio + 0.5));
+  const double nearest = std::round(ratio);
   const double err = (ratio - nearest) * p.game.replan_period_s;
   return (err < 1e-6) && (err > -1e-6);
 }

@@ -24,7 +24,9 @@ void store(RoleBelief& b, double p_leader, double floor) {
   if (pl < floor) { pl = floor; }
   if (pl > 1.0 - floor) { pl = 1.0 - floor; }
   b.log_p[game::role_index(game::Role::kLeader)] = std::log(pl);
-  b.log_p[game::role_index(game::Role::kFollower)] = std::log1p(-pl);
+  // log(1 - pl), not log1p: newlib and glibc log1p differ by 1 ulp on some arguments, which
+  // would break bit-equality of the ECU image with the host (docs/target.md).
+  b.log_p[game::role_index(game::Role::kFollower)] = std::log(1.0 - pl);
 }
 
 }  // namespace

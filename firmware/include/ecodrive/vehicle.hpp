@@ -53,10 +53,18 @@ constexpr double compensated_command(const ResistanceParams& p, double v, double
   return resistance(p, v) + a_desired;
 }
 
-/// Number of simulation steps q = iota / dt of a delay, rounded to the nearest step.
+/// Delay length returned for an infinite or huge delay: longer than any delay line accepts.
+inline constexpr std::size_t kDelayStepsInvalid = 1000000U;
+
+/// Number of simulation steps q = iota / dt of a delay, rounded to the nearest step; 0 for a
+/// non-positive or NaN ratio, kDelayStepsInvalid for an infinite or huge one (the conversion is
+/// always defined).
 constexpr std::size_t delay_steps(double delay_s, double dt_s) {
   const double q = delay_s / dt_s;
-  return (q <= 0.0) ? 0U : static_cast<std::size_t>(q + 0.5);
+  if (!(q > 0.0)) { return 0U; }
+  if (!(q < static_cast<double>(kDelayStepsInvalid))) { return kDelayStepsInvalid; }
+  // 0 < q < 1e6 here, so adding 0.5 and truncating rounds to nearest (std::lround is not constexpr).
+  return static_cast<std::size_t>(q + 0.5);  // NOLINT(bugprone-incorrect-roundings): q > 0, see above
 }
 
 /// Fixed-capacity FIFO delay line of q <= Capacity samples: push the command sent now, get the

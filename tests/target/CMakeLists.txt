@@ -1,0 +1,29 @@
+# ECU target checks, driven from the HOST build (docs/target.md). They configure and build the
+# cross build in <host build>/target-arm, run the image under qemu-system-arm and check the
+# results; skipped (exit 77) when the cross toolchain or qemu is missing (tools/install_deps.sh cross).
+set(ECODRIVE_TARGET_BUILD ${CMAKE_BINARY_DIR}/target-arm)
+set(ECODRIVE_TOOLS_TARGET ${PROJECT_SOURCE_DIR}/tools/target)
+
+# Cross build + no-heap proofs, qemu runs bit for bit against the host replay, instruction budget,
+# stack bound vs measured high-water mark, memory budget.
+add_test(NAME target_ecu_image
+  COMMAND ${ECODRIVE_TOOLS_TARGET}/run_target_checks.sh --build-dir ${ECODRIVE_TARGET_BUILD}
+          --replay $<TARGET_FILE:ecu_replay>)
+# Deliberately broken builds (std::vector, recursion, alloca) must be rejected by those checks.
+add_test(NAME target_negative_checks
+  COMMAND ${ECODRIVE_TOOLS_TARGET}/run_negative_checks.sh --build-dir ${ECODRIVE_TARGET_BUILD})
+set_tests_properties(target_ecu_image target_negative_checks PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 900 RESOURCE_LOCK ecodrive_target_arm_build LABELS target)
+# The negative checks reuse the configured cross build of target_ecu_image when both run.
+set_tests_properties(target_negative_checks PROPERTIES DEPENDS target_ecu_image)
+
+# Static checks of firmware/ and hal/ (cppcheck + MISRA addon, clang-tidy): zero findings.
+add_test(NAME static_checks
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/static_checks.sh --build-dir ${CMAKE_BINARY_DIR}/static-checks -j 2)
+set_tests_properties(static_checks PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS static)
+
+# Host unit tests of the trace format and of the record mapping of the ECU step.
+ecodrive_add_gtest(target_trace_test
+  SOURCES test_trace_format.cpp ${PROJECT_SOURCE_DIR}/target/common/ecu_step.cpp
+  LIBS ecodrive_firmware)
+target_include_directories(target_trace_test PRIVATE ${PROJECT_SOURCE_DIR}/target/common ${PROJECT_SOURCE_DIR}/target/include)
