@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "ecodrive/qp/soft_constraints.hpp"
+
 #include "ecodrive/vehicle.hpp"
 
 namespace ecodrive {
@@ -86,11 +88,11 @@ bool mpc_configure(MpcController& mpc, const MpcParams& params, const Saturation
   }
 
   MpcQp& p = mpc.qp;
-  p.n = L.n;
+  p.n = L.n_free;  // the shared slack is appended by qp::soften_rows below
   p.m = L.m;
   p.H.setZero();
   p.A.setZero();
-  // Cost: q_g sum_k (r(k) - y(k))^2 + q_a sum_j a(q+j)^2 + w1 eps + w2 eps^2, as 1/2 x'Hx + f'x.
+  // Cost: q_g sum_k (r(k) - y(k))^2 + q_a sum_j a(q+j)^2, as 1/2 x'Hx + f'x.
   for (int r = 0; r < L.n_free; ++r) {
     for (int c = 0; c < L.n_free; ++c) {
       double acc = 0.0;
@@ -99,7 +101,6 @@ bool mpc_configure(MpcController& mpc, const MpcParams& params, const Saturation
     }
     p.H(r, r) += 2.0 * params.q_a;
   }
-  p.H(L.slack, L.slack) = 2.0 * params.slack_quadratic;
 
   for (int j = 0; j < L.n_free; ++j) {
     const int k = q + j + 1;  // speed and safety rows at k = q+1..N
@@ -108,7 +109,6 @@ bool mpc_configure(MpcController& mpc, const MpcParams& params, const Saturation
       // s(k) + tau_min v(k): gy holds s + tau v; shift tau -> tau_min through gv.
       p.A(L.safety_row + j, c) = mpc.gy(k - 1, c) + (params.tau_min_s - params.tau_s) * mpc.gv(k - 1, c);
     }
-    p.A(L.safety_row + j, L.slack) = -1.0;  // soft: s + tau_min v - eps <= bound
     // Power lines at the predicted speed v(q+j): a(q+j) - m v(q+j) <= b.
     const int i = q + j;
     for (int c = 0; c < L.n_free; ++c) {
@@ -123,11 +123,15 @@ bool mpc_configure(MpcController& mpc, const MpcParams& params, const Saturation
     p.lb(j) = sat.u_min;
     p.ub(j) = sat.u_max;
   }
-  p.lb(L.slack) = 0.0;
-  p.ub(L.slack) = kInf;
   p.f.setZero();
   p.bl.setConstant(-kInf);
   p.bu.setConstant(kInf);
+  // Safety rows are upper-sided (their bound is written every step): soften them with one
+  // shared slack, s + tau_min v - eps <= bound, cost slack_linear eps + slack_quadratic eps^2.
+  for (int j = 0; j < L.n_free; ++j) { p.bu(L.safety_row + j) = 0.0; }
+  const qp::SoftenResult soft = qp::soften_rows(p, L.safety_row, L.safety_row + L.n_free - 1,
+                                                params.slack_linear, params.slack_quadratic);
+  if (soft.status != qp::Status::kOptimal || soft.slack != L.slack) { return false; }
 
   if (qp::qp_setup(mpc.ws, p) != qp::Status::kOptimal) { return false; }
   mpc.configured = true;
@@ -175,7 +179,7 @@ void mpc_solve(MpcController& mpc, const MpcEgo& ego, const MpcTargets& targets,
     for (int k = 0; k < kMpcHorizon; ++k) { acc += mpc.gy(k, j) * ref[k]; }
     p.f(j) = -2.0 * P.q_g * cost_weight * acc;
   }
-  p.f(L.slack) = P.slack_linear;
+  p.f(L.slack) = P.slack_linear;  // as set by soften_rows
 
   for (int j = 0; j < L.n_free; ++j) {
     const int k = L.q + j + 1;

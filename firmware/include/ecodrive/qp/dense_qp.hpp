@@ -10,10 +10,12 @@
 // storage for large capacities). H and A are factored/transformed once in qp_setup(); every
 // qp_solve() then only reads f and the bounds, warm-starting from the last working set.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 
 #include "ecodrive/eigen.hpp"
+#include "ecodrive/qp/gram_ldl.hpp"
 
 namespace ecodrive::qp {
 
@@ -36,7 +38,7 @@ const char* status_name(Status s);
 /// Solver settings.
 struct Settings {
   int max_iterations = 200;         ///< hard cap on active-set changes per solve
-  double primal_tol = 1e-9;         ///< constraint violation accepted as feasible (scaled)
+  double primal_tol = 1e-9;         ///< violation accepted: tol * min(|dual row|, 1 + |limit|)
   double dual_tol = 1e-12;          ///< multipliers below this count as zero
   double pivot_tol = 1e-12;         ///< linear-dependence threshold of the factor update
   bool warm_start = true;           ///< start from the previous working set
@@ -64,10 +66,57 @@ struct Problem {
   int m = 0;
 };
 
+/// Solver state (caller-owned, static for large capacities): the setup transform of H and A,
+/// the working set with its Gram factor, and the primal/dual solution of the last solve.
 template <int NMax, int MMax>
-struct Workspace;  // solver state: factorisations, working set, primal and dual solution
+struct Workspace {
+  // --- set by qp_setup (H = R'R with R = L', L lower Cholesky factor) ---
+  /// L^{-1} = R^{-T}; column j (entries j..n-1) is row j of R^{-1}, the bound's dual-space row.
+  Eigen::Matrix<double, NMax, NMax> Linv;
+  /// M' = (A R^{-1})' = L^{-1} A'; column i is row i of M, the general row in the dual space.
+  Eigen::Matrix<double, NMax, MMax> Mt;
+  Eigen::Matrix<double, NMax, 1> bound_norm2;  ///< ||row j of R^{-1}||^2
+  Eigen::Matrix<double, MMax, 1> row_norm2;    ///< ||row i of M||^2
+  Eigen::Matrix<double, NMax, 1> bound_norm;      ///< ||row j of R^{-1}||
+  Eigen::Matrix<double, MMax, 1> row_norm;        ///< ||row i of M||
+  Eigen::Matrix<double, NMax, 1> bound_inv_norm;  ///< 1 / ||row j of R^{-1}||
+  Eigen::Matrix<double, MMax, 1> row_inv_norm;    ///< 1 / ||row i of M|| (0 for a zero row)
+  int n = 0;                                   ///< variables at setup
+  int m = 0;                                   ///< general rows at setup
+  bool ready = false;                          ///< qp_setup succeeded
+
+  // --- solution of the last qp_solve ---
+  Eigen::Matrix<double, NMax, 1> x;              ///< primal solution (last iterate if not optimal)
+  Eigen::Matrix<double, NMax, 1> lambda_bounds;  ///< bound multipliers (+ upper, - lower)
+  Eigen::Matrix<double, MMax, 1> lambda_rows;    ///< row multipliers (+ upper, - lower)
+  Eigen::Matrix<double, MMax, 1> Ax;             ///< A x at the returned x
+  /// Farkas certificate when kInfeasible: y_b + A'y_r = 0 and sum(y>0? y*up : y*lo) < 0.
+  Eigen::Matrix<double, NMax, 1> cert_bounds;
+  Eigen::Matrix<double, MMax, 1> cert_rows;      ///< row part of the certificate
+  double cert_gap = 0.0;                         ///< sum(y>0? y*up : y*lo) (< 0 if infeasible)
+
+  // --- working set W (kept between solves for the warm start) ---
+  GramFactor<NMax> factor;                       ///< L D L' = M_W M_W'
+  std::array<int, NMax> w_id{};                  ///< constraint id: j < n bound j, n + i row i
+  std::array<std::int8_t, NMax> w_side{};        ///< +1 upper, -1 lower, 0 equality
+  int w_size = 0;                                ///< working-set size
+  /// 1 if constraint id is in W, 2 if skipped for the current solve (dependent, consistent)
+  std::array<std::int8_t, NMax + MMax> in_w{};
+
+  // --- scratch of qp_solve ---
+  Eigen::Matrix<double, NMax, 1> u;         ///< R^{-T} f
+  Eigen::Matrix<double, NMax, 1> v;         ///< dual-space point v = R x + u
+  Eigen::Matrix<double, NMax, 1> lam;       ///< multipliers of W (dual feasible)
+  Eigen::Matrix<double, NMax, 1> lam_star;  ///< stationary multipliers of W
+  Eigen::Matrix<double, NMax, 1> dW;        ///< dual-space right-hand sides of W
+  Eigen::Matrix<double, NMax, 1> t1;        ///< scratch (Gram column, forward solve)
+  Eigen::Matrix<double, NMax, 1> t2;        ///< scratch (update vector)
+  std::array<int, NMax> old_id{};           ///< previous W during the warm-start rebuild
+  std::array<std::int8_t, NMax> old_side{};  ///< previous sides during the rebuild
+};
 
 /// Factor H and transform A (call when H, A, n or m change). Clears the working set.
+/// Returns kOptimal on success, kInvalidInput, or kNotConvex (H not positive definite).
 template <int NMax, int MMax>
 Status qp_setup(Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob);
 
@@ -81,3 +130,5 @@ template <int NMax, int MMax>
 void qp_reset_working_set(Workspace<NMax, MMax>& ws);
 
 }  // namespace ecodrive::qp
+
+#include "ecodrive/qp/dense_qp_impl.hpp"

@@ -1,0 +1,625 @@
+#pragma once
+// Implementation of the dense dual active-set QP solver declared in dense_qp.hpp (included from
+// there; do not include directly). Algorithm: docs/qp_solver.md. With H = R'R and v = R x + u,
+// u = R^{-T} f, the QP becomes the least-distance problem  min 1/2 |v|^2  s.t.  the constraints
+// with dual-space rows M = A R^{-1} (general rows) and R^{-1} (bounds). The dual is solved by a
+// primal-infeasible / dual-feasible active-set method on the working set W, v = -M_W' lambda.
+
+#include <cmath>
+
+#include "ecodrive/qp/triangular.hpp"
+
+namespace ecodrive::qp {
+namespace detail {
+
+/// Dynamic view onto a fixed-size column (no allocation).
+using ConstSeg = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 1>>;
+
+/// True if d is neither NaN nor +-inf.
+inline bool finite(double d) { return std::isfinite(d); }
+
+/// Dual-space row of constraint id: pointer to its column and the first structurally nonzero
+/// entry (a bound j's row R^{-1}(j, :) is zero before column j).
+template <int NMax, int MMax>
+const double* dual_row(const Workspace<NMax, MMax>& ws, int id, int& start) {
+  if (id < ws.n) {
+    start = id;
+    return ws.Linv.data() + static_cast<Eigen::Index>(id) * NMax;
+  }
+  start = 0;
+  return ws.Mt.data() + static_cast<Eigen::Index>(id - ws.n) * NMax;
+}
+
+/// Inner product m_a' m_b of two dual-space constraint rows.
+template <int NMax, int MMax>
+double dual_dot(const Workspace<NMax, MMax>& ws, int a, int b) {
+  int sa = 0;
+  int sb = 0;
+  const double* pa = dual_row(ws, a, sa);
+  const double* pb = dual_row(ws, b, sb);
+  const int start = sa > sb ? sa : sb;
+  const int len = ws.n - start;
+  return ConstSeg(pa + start, len).dot(ConstSeg(pb + start, len));
+}
+
+/// m_id' vec over the structurally nonzero part of the row.
+template <int NMax, int MMax>
+double dual_dot_vec(const Workspace<NMax, MMax>& ws, int id,
+                    const Eigen::Matrix<double, NMax, 1>& vec) {
+  int st = 0;
+  const double* p = dual_row(ws, id, st);
+  const int len = ws.n - st;
+  return ConstSeg(p + st, len).dot(vec.segment(st, len));
+}
+
+/// |m_id|^2.
+template <int NMax, int MMax>
+double dual_norm2(const Workspace<NMax, MMax>& ws, int id) {
+  return id < ws.n ? ws.bound_norm2(id) : ws.row_norm2(id - ws.n);
+}
+
+/// 1 / |m_id|.
+template <int NMax, int MMax>
+double dual_inv_norm(const Workspace<NMax, MMax>& ws, int id) {
+  return id < ws.n ? ws.bound_inv_norm(id) : ws.row_inv_norm(id - ws.n);
+}
+
+/// Lower and upper limit of constraint id in the primal space.
+template <int NMax, int MMax>
+void limits(const Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob, int id, double& lo,
+            double& up) {
+  if (id < ws.n) {
+    lo = prob.lb(id);
+    up = prob.ub(id);
+  } else {
+    lo = prob.bl(id - ws.n);
+    up = prob.bu(id - ws.n);
+  }
+}
+
+/// Dual-space right-hand side d = b + m'u of constraint id on side (+1 upper, -1 lower, 0 eq).
+template <int NMax, int MMax>
+double dual_rhs(const Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob, int id,
+                int side) {
+  double lo = 0.0;
+  double up = 0.0;
+  limits(ws, prob, id, lo, up);
+  const double b = side < 0 ? lo : up;
+  return b + dual_dot_vec(ws, id, ws.u);
+}
+
+/// Empty the working set.
+template <int NMax, int MMax>
+void clear_working_set(Workspace<NMax, MMax>& ws) {
+  for (int p = 0; p < ws.w_size; ++p) {
+    ws.in_w[static_cast<std::size_t>(ws.w_id[static_cast<std::size_t>(p)])] = 0;
+  }
+  ws.w_size = 0;
+  ws.factor.size = 0;
+}
+
+/// Gram column t1 = M_W m_k, forward solve and pivot of appending k; r = D^{-1}L^{-1}M_W m_k in
+/// t2. Returns true when k is linearly independent of W (pivot > pivot_tol |m_k|^2, |W| < n).
+template <int NMax, int MMax>
+bool try_factor_row(Workspace<NMax, MMax>& ws, int k, double pivot_tol, double& pivot) {
+  const int s = ws.w_size;
+  for (int p = 0; p < s; ++p) {
+    ws.t1(p) = dual_dot(ws, ws.w_id[static_cast<std::size_t>(p)], k);
+  }
+  gram_forward(ws.factor, ws.t1);
+  const double nk = dual_norm2(ws, k);
+  pivot = nk;
+  for (int p = 0; p < s; ++p) {
+    ws.t2(p) = ws.t1(p) / ws.factor.D(p);
+    pivot -= ws.t1(p) * ws.t2(p);
+  }
+  // With n rows in W every further row is dependent; never trust round-off beyond that (it
+  // would also overflow the fixed-size working set).
+  return s < ws.n && pivot > pivot_tol * nk;
+}
+
+/// Append k (after a successful try_factor_row) to W with multiplier lam_k.
+template <int NMax, int MMax>
+void append_row(Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob, int k, int side,
+                double pivot, double lam_k) {
+  const int s = ws.w_size;
+  gram_append(ws.factor, ws.t2, pivot);
+  ws.w_id[static_cast<std::size_t>(s)] = k;
+  ws.w_side[static_cast<std::size_t>(s)] = static_cast<std::int8_t>(side);
+  ws.lam(s) = lam_k;
+  ws.dW(s) = dual_rhs(ws, prob, k, side);
+  ws.in_w[static_cast<std::size_t>(k)] = 1;
+  ws.w_size = s + 1;
+}
+
+/// Remove working-set position p (its multiplier is zero) and downdate the factor.
+template <int NMax, int MMax>
+void remove_row(Workspace<NMax, MMax>& ws, int p) {
+  const int s = ws.w_size;
+  ws.in_w[static_cast<std::size_t>(ws.w_id[static_cast<std::size_t>(p)])] = 0;
+  gram_remove(ws.factor, p, ws.t2);
+  for (int q = p; q + 1 < s; ++q) {
+    const auto qi = static_cast<std::size_t>(q);
+    ws.w_id[qi] = ws.w_id[qi + 1];
+    ws.w_side[qi] = ws.w_side[qi + 1];
+    ws.lam(q) = ws.lam(q + 1);
+    ws.dW(q) = ws.dW(q + 1);
+  }
+  ws.w_size = s - 1;
+}
+
+/// Primal point of the current multipliers: Rx = -M_W' lam - u, x = R^{-1} Rx, Ax = M Rx.
+template <int NMax, int MMax>
+void compute_primal(Workspace<NMax, MMax>& ws) {
+  const int n = ws.n;
+  ws.v.head(n) = -ws.u.head(n);
+  for (int p = 0; p < ws.w_size; ++p) {
+    int st = 0;
+    const double* row = dual_row(ws, ws.w_id[static_cast<std::size_t>(p)], st);
+    ws.v.segment(st, n - st) -= ws.lam(p) * ConstSeg(row + st, n - st);
+  }
+  for (int j = 0; j < n; ++j) {
+    ws.x(j) = ws.Linv.col(j).segment(j, n - j).dot(ws.v.segment(j, n - j));
+  }
+  // Ax = M (R x) with Eigen's row-major GEMV kernel called directly on the stored M' (no
+  // temporaries). The public product wrapper would link an aligned_malloc fallback for its
+  // temporaries; the kernel itself does not (checked by the target's link-time heap wrap).
+  ws.Ax.head(ws.m).setZero();
+  if (ws.m > 0) {
+    using LhsMap = Eigen::internal::const_blas_data_mapper<double, Eigen::Index, Eigen::RowMajor>;
+    using RhsMap = Eigen::internal::const_blas_data_mapper<double, Eigen::Index, Eigen::ColMajor>;
+    Eigen::internal::general_matrix_vector_product<Eigen::Index, double, LhsMap, Eigen::RowMajor,
+                                                   false, double, RhsMap, false>::
+        run(ws.m, n, LhsMap(ws.Mt.data(), NMax), RhsMap(ws.v.data(), 1), ws.Ax.data(), 1, 1.0);
+  }
+}
+
+/// One step of iterative refinement of the stationary multipliers against the true rows:
+/// res = -d_W + M_W v with v = -M_W' lam*, lam* += G^{-1} res (corrects drift of the updated
+/// factor on long or ill-conditioned working sets). Uses ws.v and ws.t1 as scratch.
+template <int NMax, int MMax>
+void refine_multipliers(Workspace<NMax, MMax>& ws) {
+  const int n = ws.n;
+  const int sz = ws.w_size;
+  ws.v.head(n).setZero();
+  for (int p = 0; p < sz; ++p) {
+    int st = 0;
+    const double* row = dual_row(ws, ws.w_id[static_cast<std::size_t>(p)], st);
+    ws.v.segment(st, n - st) -= ws.lam_star(p) * ConstSeg(row + st, n - st);
+  }
+  for (int p = 0; p < sz; ++p) {
+    ws.t1(p) = dual_dot_vec(ws, ws.w_id[static_cast<std::size_t>(p)], ws.v) - ws.dW(p);
+  }
+  gram_solve(ws.factor, ws.t1);
+  for (int p = 0; p < sz; ++p) {
+    ws.lam_star(p) += ws.t1(p);
+  }
+}
+
+/// Scaled violation (dual-space distance) of one constraint at value val; sign +1 above the
+/// upper limit, -1 below the lower one, 0 if satisfied. A violation counts only if it exceeds
+/// tol * min(|m|, 1 + |limit|) (dual-space distance tol, or relative tol in the primal units).
+inline double violation(double val, double lo, double up, double norm, double inv_norm,
+                        double tol, int& sign) {
+  sign = 0;
+  if (val > up) {
+    const double raw = val - up;
+    const double sc = 1.0 + std::fabs(up);
+    if (raw > tol * (norm < sc ? norm : sc)) {
+      sign = 1;
+      return raw * inv_norm;
+    }
+  } else if (val < lo) {
+    const double raw = lo - val;
+    const double sc = 1.0 + std::fabs(lo);
+    if (raw > tol * (norm < sc ? norm : sc)) {
+      sign = -1;
+      return raw * inv_norm;
+    }
+  }
+  return 0.0;
+}
+
+/// Most violated constraint not in W (largest scaled violation > tol, lowest id on ties);
+/// returns -1 when x is primal feasible.
+template <int NMax, int MMax>
+int most_violated(const Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob, double tol,
+                  int& sign) {
+  int best = -1;
+  double best_v = 0.0;
+  sign = 0;
+  for (int j = 0; j < ws.n; ++j) {
+    if (ws.in_w[static_cast<std::size_t>(j)] != 0) {
+      continue;
+    }
+    int sg = 0;
+    const double vio = violation(ws.x(j), prob.lb(j), prob.ub(j), ws.bound_norm(j),
+                                 ws.bound_inv_norm(j), tol, sg);
+    if (vio > best_v) {
+      best_v = vio;
+      best = j;
+      sign = sg;
+    }
+  }
+  for (int i = 0; i < ws.m; ++i) {
+    if (ws.in_w[static_cast<std::size_t>(ws.n + i)] != 0) {
+      continue;
+    }
+    int sg = 0;
+    const double vio = violation(ws.Ax(i), prob.bl(i), prob.bu(i), ws.row_norm(i),
+                                 ws.row_inv_norm(i), tol, sg);
+    if (vio > best_v) {
+      best_v = vio;
+      best = ws.n + i;
+      sign = sg;
+    }
+  }
+  return best;
+}
+
+/// Check f and all limits: finite f, no NaN, lo <= up, lo < +inf, up > -inf.
+template <int NMax, int MMax>
+bool solve_data_valid(const Problem<NMax, MMax>& prob) {
+  for (int j = 0; j < prob.n; ++j) {
+    const double lo = prob.lb(j);
+    const double up = prob.ub(j);
+    if (!finite(prob.f(j)) || !(lo <= up) || lo == kInf || up == -kInf) {
+      return false;
+    }
+  }
+  for (int i = 0; i < prob.m; ++i) {
+    const double lo = prob.bl(i);
+    const double up = prob.bu(i);
+    if (!(lo <= up) || lo == kInf || up == -kInf) {
+      return false;
+    }
+  }
+  return true;
+}
+
+/// Settings are usable: non-negative cap, finite non-negative tolerances.
+inline bool settings_valid(const Settings& s) {
+  return s.max_iterations >= 0 && finite(s.primal_tol) && s.primal_tol >= 0.0 &&
+         finite(s.dual_tol) && s.dual_tol >= 0.0 && finite(s.pivot_tol) && s.pivot_tol >= 0.0;
+}
+
+/// Warm start: refactor the previous working set against the current limits, keeping the
+/// constraints whose side still exists and that stay linearly independent; multipliers start
+/// at 0 (dual feasible). Wrong-sign ones are then dropped by the main loop's first steps.
+template <int NMax, int MMax>
+void rebuild_working_set(Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob,
+                         const Settings& s) {
+  const int old = ws.w_size;
+  for (int p = 0; p < old; ++p) {
+    const auto pi = static_cast<std::size_t>(p);
+    ws.old_id[pi] = ws.w_id[pi];
+    ws.old_side[pi] = ws.w_side[pi];
+  }
+  clear_working_set(ws);
+  for (int p = 0; p < old; ++p) {
+    const int id = ws.old_id[static_cast<std::size_t>(p)];
+    const int was = ws.old_side[static_cast<std::size_t>(p)];
+    double lo = 0.0;
+    double up = 0.0;
+    limits(ws, prob, id, lo, up);
+    int side = 0;
+    if (lo == up) {
+      side = 0;
+    } else if (was > 0 && up < kInf) {
+      side = 1;
+    } else if (was < 0 && lo > -kInf) {
+      side = -1;
+    } else {
+      continue;  // that side no longer exists
+    }
+    double pivot = 0.0;
+    if (try_factor_row(ws, id, s.pivot_tol, pivot)) {
+      append_row(ws, prob, id, side, pivot, 0.0);
+    }
+  }
+}
+
+}  // namespace detail
+
+template <int NMax, int MMax>
+void qp_reset_working_set(Workspace<NMax, MMax>& ws) {
+  detail::clear_working_set(ws);
+}
+
+template <int NMax, int MMax>
+Status qp_setup(Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob) {
+  ws.ready = false;
+  ws.in_w.fill(0);
+  ws.w_size = 0;
+  ws.factor.size = 0;
+  const int n = prob.n;
+  const int m = prob.m;
+  if (n < 1 || n > NMax || m < 0 || m > MMax) {
+    return Status::kInvalidInput;
+  }
+  double hmax = 0.0;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const double h = prob.H(i, j);
+      if (!detail::finite(h)) {
+        return Status::kInvalidInput;
+      }
+      hmax = std::fabs(h) > hmax ? std::fabs(h) : hmax;
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    for (int i = j + 1; i < n; ++i) {
+      if (std::fabs(prob.H(i, j) - prob.H(j, i)) > 1e-10 * hmax) {
+        return Status::kInvalidInput;  // H must be symmetric
+      }
+    }
+    for (int i = 0; i < m; ++i) {
+      if (!detail::finite(prob.A(i, j))) {
+        return Status::kInvalidInput;
+      }
+    }
+  }
+  // H = L L' (L in the factor's storage as scratch), R = L'.
+  ws.factor.L.topLeftCorner(n, n) = prob.H.topLeftCorner(n, n);
+  if (!cholesky_lower(ws.factor.L, n, 1e-14)) {
+    return Status::kNotConvex;
+  }
+  invert_lower(ws.factor.L, n, ws.Linv);
+  for (int j = 0; j < n; ++j) {
+    const double nb = ws.Linv.col(j).segment(j, n - j).squaredNorm();
+    ws.bound_norm2(j) = nb;
+    ws.bound_norm(j) = std::sqrt(nb);
+    ws.bound_inv_norm(j) = 1.0 / ws.bound_norm(j);
+  }
+  // M' = L^{-1} A': column i = sum_j A(i, j) L^{-1}(:, j).
+  for (int i = 0; i < m; ++i) {
+    ws.Mt.col(i).head(n).setZero();
+    for (int j = 0; j < n; ++j) {
+      const double a = prob.A(i, j);
+      if (a != 0.0) {
+        ws.Mt.col(i).segment(j, n - j) += a * ws.Linv.col(j).segment(j, n - j);
+      }
+    }
+    const double nr = ws.Mt.col(i).head(n).squaredNorm();
+    ws.row_norm2(i) = nr;
+    ws.row_norm(i) = std::sqrt(nr);
+    // An all-zero row has no dual-space direction: treat it as never violated (checked on data).
+    ws.row_inv_norm(i) = nr > 0.0 ? 1.0 / std::sqrt(nr) : 0.0;
+  }
+  ws.n = n;
+  ws.m = m;
+  ws.ready = true;
+  return Status::kOptimal;
+}
+
+template <int NMax, int MMax>
+Result qp_solve(Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob, const Settings& s) {
+  Result res;
+  if (!ws.ready) {
+    res.status = Status::kNotSetUp;
+    return res;
+  }
+  if (prob.n != ws.n || prob.m != ws.m || !detail::settings_valid(s) ||
+      !detail::solve_data_valid(prob)) {
+    res.status = Status::kInvalidInput;
+    return res;
+  }
+  const int n = ws.n;
+  const int m = ws.m;
+  // An all-zero row can only be checked on its data: 0 must lie within [bl, bu].
+  for (int i = 0; i < m; ++i) {
+    if (ws.row_norm2(i) == 0.0 && (prob.bl(i) > s.primal_tol || prob.bu(i) < -s.primal_tol)) {
+      res.status = Status::kInfeasible;
+      ws.cert_bounds.head(n).setZero();
+      ws.cert_rows.head(m).setZero();
+      ws.cert_rows(i) = prob.bu(i) < 0.0 ? 1.0 : -1.0;
+      ws.cert_gap = prob.bu(i) < 0.0 ? prob.bu(i) : -prob.bl(i);
+      return res;
+    }
+  }
+  // u = R^{-T} f = L^{-1} f.
+  ws.u.head(n).setZero();
+  for (int j = 0; j < n; ++j) {
+    ws.u.segment(j, n - j) += prob.f(j) * ws.Linv.col(j).segment(j, n - j);
+  }
+  if (s.warm_start && ws.w_size > 0) {
+    detail::rebuild_working_set(ws, prob, s);
+  } else {
+    detail::clear_working_set(ws);
+  }
+
+  const int cap = s.max_iterations;
+  int it = 0;
+  Status status = Status::kIterationLimit;
+  bool primal_current = false;
+  // Every pass either ends the solve, changes the working set (++it, capped by cap) or skips a
+  // constraint for the rest of the solve (at most n + m times).
+  const std::int64_t max_pass = static_cast<std::int64_t>(cap) + 2 + n + m;
+  for (std::int64_t pass = 0; pass < max_pass; ++pass) {
+    primal_current = false;
+    const int sz = ws.w_size;
+    // Stationary multipliers of W: (M_W M_W') lam* = -d_W.
+    for (int p = 0; p < sz; ++p) {
+      ws.lam_star(p) = -ws.dW(p);
+    }
+    gram_solve(ws.factor, ws.lam_star);
+    if (sz > 0) {
+      detail::refine_multipliers(ws);
+    }
+    // Ratio test towards lam*: the first inequality whose multiplier changes sign blocks.
+    int block = -1;
+    double alpha = 1.0;
+    double worst = 0.0;
+    for (int p = 0; p < sz; ++p) {
+      const int sg = ws.w_side[static_cast<std::size_t>(p)];
+      if (sg == 0) {
+        continue;
+      }
+      const double ls = sg * ws.lam_star(p);
+      if (ls < -s.dual_tol) {
+        const double l0 = sg * ws.lam(p);  // >= 0
+        const double a = l0 / (l0 - ls);
+        if (block < 0 || a < alpha || (a == alpha && ls < worst)) {
+          block = p;
+          alpha = a;
+          worst = ls;
+        }
+      }
+    }
+    if (block >= 0) {
+      if (it >= cap) {
+        break;
+      }
+      for (int p = 0; p < sz; ++p) {
+        ws.lam(p) += alpha * (ws.lam_star(p) - ws.lam(p));
+        const int sg = ws.w_side[static_cast<std::size_t>(p)];
+        if (sg * ws.lam(p) < 0.0) {
+          ws.lam(p) = 0.0;
+        }
+      }
+      ws.lam(block) = 0.0;
+      detail::remove_row(ws, block);
+      ++it;
+      continue;
+    }
+    for (int p = 0; p < sz; ++p) {
+      ws.lam(p) = ws.lam_star(p);
+    }
+    detail::compute_primal(ws);
+    primal_current = true;
+    int sk = 0;
+    const int k = detail::most_violated(ws, prob, s.primal_tol, sk);
+    if (k < 0) {
+      status = Status::kOptimal;
+      break;
+    }
+    if (it >= cap) {
+      break;
+    }
+    double lo = 0.0;
+    double up = 0.0;
+    detail::limits(ws, prob, k, lo, up);
+    const int side = lo == up ? 0 : sk;
+    // Add k; while it is linearly dependent on W, step along the dual ray and drop a blocker.
+    double lam_k = 0.0;
+    bool added = false;
+    bool skipped = false;
+    for (int tries = 0; tries <= cap; ++tries) {
+      double pivot = 0.0;
+      if (detail::try_factor_row(ws, k, s.pivot_tol, pivot)) {
+        detail::append_row(ws, prob, k, side, pivot, lam_k);
+        ++it;
+        added = true;
+        break;
+      }
+      // m_k = M_W' c with c = G^{-1} M_W m_k (t2 -> c); ray p = (-c, 1) scaled by sk.
+      gram_backward(ws.factor, ws.t2);
+      const int s2 = ws.w_size;
+      const double nk = std::sqrt(detail::dual_norm2(ws, k));
+      int jb = -1;
+      double ab = 0.0;
+      double db = 0.0;
+      for (int p = 0; p < s2; ++p) {
+        const int sg = ws.w_side[static_cast<std::size_t>(p)];
+        const double dir = -sk * ws.t2(p);
+        const double thr =
+            1e-12 * nk * detail::dual_inv_norm(ws, ws.w_id[static_cast<std::size_t>(p)]);
+        if (sg == 0 || sg * dir >= -thr) {
+          continue;
+        }
+        const double a = -ws.lam(p) / dir;
+        if (jb < 0 || a < ab || (a == ab && std::fabs(dir) > db)) {
+          jb = p;
+          ab = a;
+          db = std::fabs(dir);
+        }
+      }
+      if (jb < 0) {
+        // No blocker: the dual is unbounded along the ray, the constraints are inconsistent --
+        // unless the gap of the certificate is within the tolerance of its limits (round-off
+        // of a dependent, consistent row): then k counts as satisfied for this solve.
+        ws.cert_bounds.head(n).setZero();
+        ws.cert_rows.head(m).setZero();
+        double gap = 0.0;
+        double gap_scale = 0.0;
+        for (int p = 0; p <= s2; ++p) {
+          const int id = p < s2 ? ws.w_id[static_cast<std::size_t>(p)] : k;
+          const int sg = p < s2 ? ws.w_side[static_cast<std::size_t>(p)] : 0;
+          double y = p < s2 ? -sk * ws.t2(p) : static_cast<double>(sk);
+          if (sg * y < 0.0) {
+            y = 0.0;  // round-off of a component on the wrong side
+          }
+          double clo = 0.0;
+          double cup = 0.0;
+          detail::limits(ws, prob, id, clo, cup);
+          if (y != 0.0) {
+            const double b = y > 0.0 ? cup : clo;
+            gap += y * b;
+            gap_scale += std::fabs(y) * (1.0 + std::fabs(b));
+          }
+          if (id < n) {
+            ws.cert_bounds(id) = y;
+          } else {
+            ws.cert_rows(id - n) = y;
+          }
+        }
+        ws.cert_gap = gap;
+        if (-gap <= s.primal_tol * gap_scale) {
+          ws.in_w[static_cast<std::size_t>(k)] = 2;  // skipped until the end of this solve
+          skipped = true;
+          break;
+        }
+        status = Status::kInfeasible;
+        break;
+      }
+      if (it >= cap) {
+        break;
+      }
+      for (int p = 0; p < s2; ++p) {
+        ws.lam(p) += ab * (-sk * ws.t2(p));
+        const int sg = ws.w_side[static_cast<std::size_t>(p)];
+        if (sg != 0 && sg * ws.lam(p) < 0.0) {
+          ws.lam(p) = 0.0;
+        }
+      }
+      lam_k += ab * sk;
+      ws.lam(jb) = 0.0;
+      detail::remove_row(ws, jb);
+      ++it;
+    }
+    if (skipped) {
+      continue;
+    }
+    if (!added) {
+      break;  // infeasible or iteration cap
+    }
+  }
+
+  if (!primal_current || status != Status::kOptimal) {
+    detail::compute_primal(ws);
+  }
+  for (int id = 0; id < n + m; ++id) {
+    if (ws.in_w[static_cast<std::size_t>(id)] == 2) {
+      ws.in_w[static_cast<std::size_t>(id)] = 0;
+    }
+  }
+  ws.lambda_bounds.head(n).setZero();
+  ws.lambda_rows.head(m).setZero();
+  for (int p = 0; p < ws.w_size; ++p) {
+    const int id = ws.w_id[static_cast<std::size_t>(p)];
+    if (id < n) {
+      ws.lambda_bounds(id) = ws.lam(p);
+    } else {
+      ws.lambda_rows(id - n) = ws.lam(p);
+    }
+  }
+  // 1/2 x'Hx + f'x = 1/2 |R x|^2 + f'x (ws.v holds R x).
+  const double obj = 0.5 * ws.v.head(n).squaredNorm() + prob.f.head(n).dot(ws.x.head(n));
+  res.status = status;
+  res.iterations = it;
+  res.active = ws.w_size;
+  res.objective = obj;
+  return res;
+}
+
+}  // namespace ecodrive::qp
