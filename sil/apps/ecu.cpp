@@ -1,0 +1,204 @@
+// The ECU runtime for Linux: the ECU core behind a SocketCAN port.
+//
+//   ecu --can IFNAME [--lockstep] [--scenario FILE] [--controller ovm|eco|cutin]
+//       [--duration S] [--rt-priority P] [--idle-timeout S] [--stats FILE]
+//
+// Real time (default): 10 ms ticks on CLOCK_MONOTONIC absolute deadlines (clock_nanosleep
+// TIMER_ABSTIME); every tick drains the socket, every 10th runs the control step; the execution
+// time of every step is measured, overruns counted and sent in the Heartbeat. SCHED_FIFO and
+// mlockall are tried (reported when not permitted). Lockstep: one control step per SilSync frame,
+// frames stamped with the step time; ends on SilSync Stop or after --idle-timeout without frames.
+// The controller configuration comes from the scenario file (as the SIL's), --controller overrides.
+#include <poll.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "ecodrive_ecu/ecu_core.hpp"
+#include "ecodrive_ecu/ecu_linux.hpp"
+#include "ecodrive_hal_linux/socketcan.hpp"
+#include "ecodrive_sil_can/can_loop.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: ecu --can IFNAME [--lockstep] [--scenario FILE] [--controller ovm|eco|cutin]\n"
+               "           [--duration S] [--rt-priority P] [--idle-timeout S] [--stats FILE]\n");
+  return 2;
+}
+
+ecodrive::hal::PortStatus send_retry(ecodrive::hal::SocketCan& can, const ecodrive::hal::CanFrame& f) {
+  ecodrive::hal::PortStatus st = can.send(f);
+  for (int i = 0; i < 100 && st == ecodrive::hal::PortStatus::kWouldBlock; ++i) {
+    ecodrive::ecu::sleep_until_ns(ecodrive::ecu::monotonic_ns() + 200000U);
+    st = can.send(f);
+  }
+  return st;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace ecodrive;
+  std::string ifname, scenario_path, controller, stats_path;
+  bool lockstep = false;
+  double duration_s = 0.0, idle_timeout_s = 10.0;
+  int prio = 50;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has = i + 1 < argc;
+    if (a == "--can" && has) { ifname = argv[++i]; }
+    else if (a == "--lockstep") { lockstep = true; }
+    else if (a == "--scenario" && has) { scenario_path = argv[++i]; }
+    else if (a == "--controller" && has) { controller = argv[++i]; }
+    else if (a == "--duration" && has) { duration_s = std::atof(argv[++i]); }
+    else if (a == "--idle-timeout" && has) { idle_timeout_s = std::atof(argv[++i]); }
+    else if (a == "--rt-priority" && has) { prio = std::atoi(argv[++i]); }
+    else if (a == "--stats" && has) { stats_path = argv[++i]; }
+    else { return usage(); }
+  }
+  if (ifname.empty() || ifname.size() >= 16) { return usage(); }
+  silcan::ScenarioFile sf;
+  std::string error;
+  if (!scenario_path.empty() && !silcan::load_scenario_file(scenario_path, sf, error)) {
+    std::fprintf(stderr, "ecu: %s\n", error.c_str());
+    return 2;
+  }
+  if (!controller.empty() && !silcan::parse_controller_kind(controller, sf.ctrl.kind)) {
+    std::fprintf(stderr, "ecu: unknown controller '%s' (ovm, eco, cutin)\n", controller.c_str());
+    return 2;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  hal::SocketCanConfig cc{};
+  std::strncpy(cc.ifname, ifname.c_str(), sizeof cc.ifname - 1);
+  cc.filters[0] = hal::SocketCanFilter{hal::kSilSyncId, 0x7FFU, false};
+  cc.filters[1] = hal::SocketCanFilter{hal::kEgoStateId, 0x7FFU, false};
+  cc.filters[2] = hal::SocketCanFilter{hal::kObjectIds[0], 0x7F8U, false};
+  cc.num_filters = 3;
+  hal::SocketCan can;
+  if (can.open(cc) != hal::PortStatus::kOk) {
+    std::fprintf(stderr, "ecu: cannot open %s (%s)\n", ifname.c_str(), std::strerror(can.stats().last_errno));
+    return 1;
+  }
+  auto core = std::make_unique<ecu::EcuCore>();
+  ecu::EcuConfig ecfg;
+  ecfg.controller = sf.ctrl;
+  ecfg.clock = lockstep ? ecu::EcuClock::kLockstep : ecu::EcuClock::kRealTime;
+  ecfg.ego_lateral_m = sf.ctrl.params.game.l_target_m;
+  if (!ecu::ecu_init(*core, ecfg, lockstep ? 0U : hal::socketcan_now_us())) {
+    std::fprintf(stderr, "ecu: controller configuration rejected; sending fallback commands only\n");
+  }
+  const ecu::RtSetup rt = ecu::rt_setup(prio);
+  std::fprintf(stderr, "ecu: %s on %s, controller %s; %s\n", lockstep ? "lockstep" : "real time", ifname.c_str(),
+               sil::controller_label(sf.ctrl.kind), ecu::rt_describe(rt).c_str());
+
+  ecu::CycleStats cycles;
+  std::uint32_t restarts = 0;
+  std::uint32_t reopens = 0;
+  // Bus-off or a failed socket: reopen (the receiver's timeouts cover the gap meanwhile).
+  auto keep_port = [&](hal::PortStatus last) {
+    if (can.state() == hal::CanBusState::kBusOff || last == hal::PortStatus::kIoError ||
+        last == hal::PortStatus::kBusOff || last == hal::PortStatus::kClosed) {
+      if (can.reopen() == hal::PortStatus::kOk) { ++reopens; }
+    }
+  };
+  auto run_step = [&](double t_s, std::uint64_t now_us, std::uint64_t deadline_ns) {
+    const std::uint64_t t0 = ecu::monotonic_ns();
+    ecu::ecu_step(*core, t_s, now_us);
+    const std::uint64_t t1 = ecu::monotonic_ns();
+    const auto exec_us = static_cast<std::uint32_t>((t1 - t0) / 1000U);
+    const bool overrun = deadline_ns != 0U && t1 > deadline_ns;
+    if (overrun) { ++cycles.overruns; }
+    cycles.add(exec_us);
+    ecu::EcuTxFrames tx{};
+    ecu::ecu_transmit(*core, exec_us, overrun, tx);
+    for (int i = 0; i < tx.count; ++i) { static_cast<void>(send_retry(can, tx.frames[i])); }
+  };
+
+  const std::uint64_t start = ecu::monotonic_ns();
+  if (lockstep) {
+    std::uint64_t last_frame = start;
+    bool done = false;
+    while (!done && g_stop == 0) {
+      pollfd p{can.fd(), POLLIN, 0};
+      static_cast<void>(::poll(&p, 1, 100));
+      hal::CanFrame f{};
+      hal::PortStatus st = hal::PortStatus::kOk;
+      while (!done && (st = can.receive(f)) == hal::PortStatus::kOk) {
+        last_frame = ecu::monotonic_ns();
+        f.timestamp_us = static_cast<std::uint64_t>(core->expected_step) * 100000U;  // lockstep time base
+        switch (ecu::ecu_on_frame(*core, f)) {
+          case ecu::EcuEvent::kStep: run_step(0.1 * core->sync_step, f.timestamp_us, 0U); break;
+          case ecu::EcuEvent::kReset: {
+            // Re-initialise and answer with a (mode Inactive) output + heartbeat: the SIL's handshake.
+            static_cast<void>(ecu::ecu_init(*core, ecfg, 0U));
+            ++restarts;
+            ecu::EcuTxFrames tx{};
+            ecu::ecu_transmit(*core, 0U, false, tx);
+            for (int i = 0; i < tx.count; ++i) { static_cast<void>(send_retry(can, tx.frames[i])); }
+            break;
+          }
+          case ecu::EcuEvent::kStop: done = true; break;
+          case ecu::EcuEvent::kNone: break;
+        }
+      }
+      keep_port(st);
+      if (static_cast<double>(ecu::monotonic_ns() - last_frame) * 1e-9 > idle_timeout_s) {
+        std::fprintf(stderr, "ecu: no frame for %.1f s, stopping\n", idle_timeout_s);
+        break;
+      }
+    }
+  } else {
+    const std::uint64_t tick = 10000000ULL;
+    for (std::uint64_t j = 0; g_stop == 0; ++j) {
+      const std::uint64_t deadline = start + j * tick;
+      if (duration_s > 0.0 && static_cast<double>(deadline - start) * 1e-9 >= duration_s) { break; }
+      ecu::sleep_until_ns(deadline);
+      const std::uint64_t late = ecu::monotonic_ns() - deadline;
+      if (late / 1000U > cycles.max_lateness_us) { cycles.max_lateness_us = late / 1000U; }
+      hal::CanFrame f{};
+      hal::PortStatus st = hal::PortStatus::kOk;
+      while ((st = can.receive(f)) == hal::PortStatus::kOk) { static_cast<void>(ecu::ecu_on_frame(*core, f)); }
+      keep_port(st);
+      if (j % 10U == 0U) { run_step(0.1 * static_cast<double>(j / 10U), hal::socketcan_now_us(), deadline + 10U * tick); }
+      // Missed ticks are skipped (absolute schedule kept); a skipped control tick is an overrun.
+      const std::uint64_t now = ecu::monotonic_ns();
+      while (now > start + (j + 1U) * tick + tick) {
+        ++j;
+        if (j % 10U == 0U) {
+          ++cycles.overruns;
+          ++core->stats.overruns;  // reported on the next Heartbeat
+        }
+      }
+    }
+  }
+  double med = 0.0, p99 = 0.0, worst = 0.0;
+  cycles.summary(med, p99, worst);
+  const ecu::EcuStats& s = core->stats;
+  const hal::RejectCounters& r = core->rx.rejects;
+  std::printf("ecu summary: steps=%u normal=%u degraded=%u fallback=%u qp_failed=%u state_changes=%u "
+              "exec_median_us=%.0f exec_p99_us=%.0f exec_worst_us=%.0f overruns=%u max_lateness_us=%llu "
+              "accepted=%u rejected=%u timeouts=%u lost=%u sync_gaps=%u resets=%u reopens=%u rt=\"%s\"\n",
+              s.steps, s.normal_steps, s.degraded_steps, s.fallback_steps, s.qp_failed_steps, s.state_changes, med,
+              p99, worst, cycles.overruns, static_cast<unsigned long long>(cycles.max_lateness_us), s.accepted,
+              hal::rejected_frames(r), r.timeout, r.lost_frames, s.sync_gaps, restarts, reopens, ecu::rt_describe(rt).c_str());
+  if (!stats_path.empty()) {
+    std::FILE* f = std::fopen(stats_path.c_str(), "w");
+    if (f != nullptr) {
+      std::fprintf(f, "steps=%u\nexec_median_us=%.0f\nexec_p99_us=%.0f\nexec_worst_us=%.0f\noverruns=%u\nrejected=%u\n",
+                   s.steps, med, p99, worst, cycles.overruns, hal::rejected_frames(r));
+      std::fclose(f);
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,186 @@
+// Fault injection on the SIL's sensor frames.
+#include "ecodrive_sil_can/faults.hpp"
+
+#include <cstdlib>
+#include <cstring>
+
+#include "ecodrive_hal/e2e.hpp"
+#include "ecodrive_hal/messages.hpp"
+
+namespace ecodrive::silcan {
+
+namespace {
+
+std::uint64_t splitmix(std::uint64_t& s) {
+  s += 0x9E3779B97F4A7C15ULL;
+  std::uint64_t z = s;
+  z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31U);
+}
+
+double uniform(std::uint64_t& s) { return static_cast<double>(splitmix(s) >> 11U) * (1.0 / 9007199254740992.0); }
+
+bool chance(FaultInjector& fi, double p) { return p > 0.0 && uniform(fi.rng) < p; }
+
+std::uint16_t data_id_of(std::uint32_t id) {
+  const int i = hal::message_index(id);
+  return (i < 0) ? 0U : hal::kMessages[i].data_id;
+}
+
+}  // namespace
+
+bool fault_targets(const FaultConfig& cfg, std::uint32_t id) {
+  if (id == hal::kEgoStateId) { return (cfg.target & 1U) != 0U; }
+  if (id >= hal::kObjectIds[0] && id <= hal::kObjectIds[hal::kNumObjectSlots - 1]) { return (cfg.target & 2U) != 0U; }
+  return false;
+}
+
+bool parse_faults(const std::string& text, FaultConfig& cfg, std::string& error) {
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find(',', pos);
+    if (end == std::string::npos) { end = text.size(); }
+    const std::string item = text.substr(pos, end - pos);
+    pos = end + 1;
+    if (item.empty()) { continue; }
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos) {
+      error = "faults: expected key=value, got '" + item + "'";
+      return false;
+    }
+    const std::string key = item.substr(0, eq);
+    const std::string val = item.substr(eq + 1);
+    char* stop = nullptr;
+    const double d = std::strtod(val.c_str(), &stop);
+    if (val.empty() || stop == nullptr || *stop != '\0') {
+      error = "faults: value of '" + key + "' is not a number: '" + val + "'";
+      return false;
+    }
+    const int i = static_cast<int>(d);
+    if (key == "seed") { cfg.seed = static_cast<std::uint64_t>(d); }
+    else if (key == "target") { cfg.target = static_cast<unsigned>(i); }
+    else if (key == "drop_rate") { cfg.drop_rate = d; }
+    else if (key == "delay_rate") { cfg.delay_rate = d; }
+    else if (key == "delay_steps") { cfg.delay_steps = i; }
+    else if (key == "corrupt_rate") { cfg.corrupt_rate = d; }
+    else if (key == "freeze_from") { cfg.freeze_from = i; }
+    else if (key == "freeze_steps") { cfg.freeze_steps = i; }
+    else if (key == "range_from") { cfg.range_from = i; }
+    else if (key == "range_steps") { cfg.range_steps = i; }
+    else if (key == "nan_from") { cfg.nan_from = i; }
+    else if (key == "nan_steps") { cfg.nan_steps = i; }
+    else if (key == "babble_from") { cfg.babble_from = i; }
+    else if (key == "babble_steps") { cfg.babble_steps = i; }
+    else if (key == "babble_frames") { cfg.babble_frames = i; }
+    else if (key == "ecu_kill_at") { cfg.ecu_kill_at = i; }
+    else if (key == "ecu_dead_steps") { cfg.ecu_dead_steps = i; }
+    else {
+      error = "faults: unknown key '" + key + "'";
+      return false;
+    }
+  }
+  const bool rates_ok = cfg.drop_rate >= 0.0 && cfg.drop_rate <= 1.0 && cfg.delay_rate >= 0.0 &&
+                        cfg.delay_rate <= 1.0 && cfg.corrupt_rate >= 0.0 && cfg.corrupt_rate <= 1.0;
+  if (!rates_ok || cfg.delay_steps < 1 || cfg.babble_frames < 0 || cfg.babble_frames > 1000) {
+    error = "faults: rates must be in [0, 1], delay_steps >= 1, babble_frames in [0, 1000]";
+    return false;
+  }
+  return true;
+}
+
+void faults_init(FaultInjector& fi, const FaultConfig& cfg) {
+  fi.cfg = cfg;
+  fi.rng = cfg.seed;
+  fi.held.clear();
+  for (int i = 0; i < 16; ++i) {
+    fi.frozen_counter[i] = 0U;
+    fi.frozen_set[i] = false;
+    fi.last_held[i] = false;
+  }
+  fi.stats = FaultStats{};
+}
+
+void faults_release(FaultInjector& fi, int step, std::vector<TaggedFrame>& out) {
+  std::size_t keep = 0;
+  for (std::size_t i = 0; i < fi.held.size(); ++i) {
+    if (fi.held[i].release_step <= step) {
+      out.push_back(TaggedFrame{fi.held[i].frame, FrameTag::kDelayed});
+    } else {
+      fi.held[keep++] = fi.held[i];
+    }
+  }
+  fi.held.resize(keep);
+}
+
+void faults_apply(FaultInjector& fi, int step, const hal::CanFrame& f, std::vector<TaggedFrame>& out) {
+  const FaultConfig& c = fi.cfg;
+  if (!fault_targets(c, f.id)) {
+    out.push_back(TaggedFrame{f, FrameTag::kClean});
+    return;
+  }
+  hal::CanFrame g = f;
+  const int mi = hal::message_index(f.id);
+  const std::uint16_t data_id = data_id_of(f.id);
+  if (fault_window(step, c.freeze_from, c.freeze_steps) && mi >= 0) {
+    // Sender's alive counter stuck: new data, same counter, valid CRC.
+    if (!fi.frozen_set[mi]) {
+      fi.frozen_counter[mi] = hal::e2e_counter(g);
+      fi.frozen_set[mi] = true;
+    }
+    hal::e2e_protect(g, data_id, fi.frozen_counter[mi]);
+    ++fi.stats.frozen;
+  }
+  if (fault_window(step, c.range_from, c.range_steps)) {
+    // A raw field beyond its DBC range, frame otherwise consistent (E2E recomputed): EgoSpeed raw
+    // 16383 (163.83 m/s > 150), ObjLatOffset raw +511 (10.22 m > 10).
+    const hal::MessageSpec& m = hal::kMessages[mi];
+    if (f.id == hal::kEgoStateId) {
+      hal::signal_put_bits(g.data, m.signals[static_cast<int>(hal::EgoStateSignal::kEgoSpeed)], 16383U);
+    } else {
+      hal::signal_put_bits(g.data, m.signals[static_cast<int>(hal::ObjectSignal::kObjLatOffset)], 511U);
+    }
+    hal::e2e_protect(g, data_id, hal::e2e_counter(g));
+    ++fi.stats.out_of_range;
+  }
+  if (chance(fi, c.corrupt_rate)) {
+    const std::uint64_t r = splitmix(fi.rng);
+    const auto byte = static_cast<std::size_t>(1U + r % 7U);  // payload bytes 1..7 (CRC in byte 0)
+    g.data[byte] = static_cast<std::uint8_t>(g.data[byte] ^ (1U << ((r >> 8U) % 8U)));
+    ++fi.stats.corrupted;
+  }
+  if (chance(fi, c.drop_rate)) {
+    ++fi.stats.dropped;
+    return;
+  }
+  const bool after_held = mi >= 0 && fi.last_held[mi];
+  if (mi >= 0) { fi.last_held[mi] = false; }
+  if (!after_held && chance(fi, c.delay_rate)) {
+    fi.held.push_back(FaultInjector::Held{step + c.delay_steps, g});
+    if (mi >= 0) { fi.last_held[mi] = true; }
+    ++fi.stats.delayed;
+    return;
+  }
+  const bool clean = std::memcmp(g.data, f.data, sizeof g.data) == 0;
+  if (clean) { ++fi.stats.passed; }
+  out.push_back(TaggedFrame{g, clean ? FrameTag::kClean : FrameTag::kModified});
+}
+
+void faults_babble(FaultInjector& fi, int step, std::uint64_t t_us, std::vector<TaggedFrame>& out) {
+  if (!fault_window(step, fi.cfg.babble_from, fi.cfg.babble_steps)) { return; }
+  for (int i = 0; i < fi.cfg.babble_frames; ++i) {
+    hal::CanFrame f{};
+    f.id = (i % 2 == 0) ? 0x001U : hal::kEgoStateId;  // highest priority id / a valid id
+    f.dlc = 8;
+    const std::uint64_t r = splitmix(fi.rng);
+    for (int b = 0; b < 8; ++b) { f.data[b] = static_cast<std::uint8_t>((r >> (8 * b)) & 0xFFU); }
+    if (f.id == hal::kEgoStateId && hal::e2e_crc_ok(f, data_id_of(f.id))) {
+      f.data[0] = static_cast<std::uint8_t>(f.data[0] ^ 0x01U);  // keep it garbage, never a valid frame
+    }
+    f.timestamp_us = t_us;
+    out.push_back(TaggedFrame{f, FrameTag::kBabble});
+    ++fi.stats.babbled;
+  }
+}
+
+}  // namespace ecodrive::silcan

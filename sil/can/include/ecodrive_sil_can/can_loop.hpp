@@ -1,0 +1,82 @@
+#pragma once
+// The closed loop through the CAN path: the SIL vehicle node and the ECU core on one in-process
+// bus (lockstep: deterministic, one SilSync per step; real time: 10 ms ticks on CLOCK_MONOTONIC),
+// with fault injection and a candump log of the bus; and the paper's tables computed through it.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ecodrive_ecu/ecu_core.hpp"
+#include "ecodrive_hal/receiver.hpp"
+#include "ecodrive_hal_linux/inproc_bus.hpp"
+#include "ecodrive_sil/paper_tables.hpp"
+#include "ecodrive_sil_can/faults.hpp"
+#include "ecodrive_sil_can/vehicle_node.hpp"
+
+namespace ecodrive::silcan {
+
+/// Options of one CAN-path run.
+struct CanRunOptions {
+  FaultConfig faults{};          ///< faults to inject (none by default)
+  std::string candump_path;      ///< write the bus as a candump log here (empty: no log)
+  std::string log_ifname = "vcan0";  ///< interface name written into the log
+  bool realtime = false;         ///< real-time clock (10 ms ticks) instead of lockstep
+};
+
+/// What a CAN-path run observed, for reports and tests.
+struct CanRunReport {
+  ecu::EcuStats ecu{};                 ///< ECU core counters (of the last ECU incarnation)
+  hal::RejectCounters ecu_rejects{};   ///< ECU receiver counters (summed over restarts)
+  std::uint32_t ecu_restarts = 0;      ///< re-initialisations of the ECU core
+  VehicleStats vehicle{};              ///< vehicle node counters
+  FaultStats faults{};                 ///< injector counters
+  hal::InProcPortStats ecu_port{};     ///< bus counters of the ECU's port
+  hal::InProcPortStats vehicle_port{}; ///< bus counters of the vehicle's port
+  std::uint64_t bus_frames = 0;        ///< frames put on the bus
+  std::uint32_t verdicts[kNumFrameTags][10] = {};  ///< ECU receiver verdict per frame tag
+  std::vector<ecu::EcuState> ecu_state;            ///< supervisor state per step (kFallback while dead)
+  std::vector<hal::FallbackReason> ecu_reason;     ///< fallback reason per step
+  std::vector<bool> ecu_alive;                     ///< the ECU ran this step
+  std::vector<std::uint32_t> exec_us;              ///< ECU step execution time per step [us]
+  std::vector<ControllerInput> inputs;             ///< what the ECU's controller saw per step
+  std::uint32_t overruns = 0;          ///< real time: control steps past their deadline
+  std::uint64_t max_lateness_us = 0;   ///< real time: largest wake-up lateness
+  double wall_s = 0.0;                 ///< wall-clock duration of the run
+  std::uint64_t log_lines = 0;         ///< candump lines written
+};
+
+/// Run a scenario through the CAN path on the in-process bus (lockstep unless opt.realtime).
+/// Fails (false, `error`) only on a bad configuration or an unwritable log.
+bool run_can_inproc(const sil::Scenario& sc, const ControllerConfig& ctrl, const CanRunOptions& opt,
+                    sil::RunResult& out, CanRunReport& report, std::string& error);
+
+/// A closed-loop runner (sil::run_closed_loop or a CAN-path run) for the table builders.
+using Runner = std::function<bool(const sil::Scenario&, const ControllerConfig&, sil::RunResult&, std::string&)>;
+
+/// The lockstep in-process CAN path as a Runner.
+Runner can_runner();
+
+/// Table tab:energy_results_no_cut_in with `run` (same cases and order as sil::no_cutin_table).
+bool no_cutin_table_with(const Runner& run, const ModelParams& params, std::vector<sil::TableEntry>& out,
+                         std::string& error);
+/// Cut-in runs of every controller and role (same as sil::cutin_table / sil::cutin_behind_runs for
+/// s0 = 30 / 0) with `run`, seeds 1..n.
+bool cutin_table_with(const Runner& run, const ModelParams& params, double s0, int seeds,
+                      std::vector<sil::CutinTableEntry>& out, std::string& error);
+
+/// A scenario file (sil/scenarios/*.scn): the scenario, the controller, optional faults.
+struct ScenarioFile {
+  sil::Scenario sc{};
+  ControllerConfig ctrl{};
+  std::string faults;  ///< FaultConfig text (parse_faults), empty for none
+};
+/// Parse a scenario file's text (format: docs/ecu_sil.md); false with `error` (line number) on bad input.
+bool parse_scenario_text(const std::string& text, ScenarioFile& out, std::string& error);
+/// Read and parse a scenario file.
+bool load_scenario_file(const std::string& path, ScenarioFile& out, std::string& error);
+/// Parse a controller name: ovm, eco, cutin.
+bool parse_controller_kind(const std::string& s, ControllerKind& kind);
+
+}  // namespace ecodrive::silcan

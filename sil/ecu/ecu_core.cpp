@@ -1,0 +1,308 @@
+// ECU core: receiver -> odometry / road-frame object list -> controller_step -> supervision -> frames.
+#include "ecodrive_ecu/ecu_core.hpp"
+
+#include <cmath>
+
+namespace ecodrive::ecu {
+
+namespace {
+
+constexpr double kUsToS = 1.0e-6;
+constexpr double kDbcAccelLimit = 16.0;  // DesiredAccel range of the DBC [m/s^2]
+
+// Signed difference t1 - t0 of two microsecond timestamps, in seconds.
+double seconds_between(std::uint64_t t0, std::uint64_t t1) {
+  if (t1 >= t0) { return static_cast<double>(t1 - t0) * kUsToS; }
+  return -static_cast<double>(t0 - t1) * kUsToS;
+}
+
+std::size_t msg_index(hal::MessageIndex i) { return static_cast<std::size_t>(i); }
+
+// Ego position and speed at time t_us by constant-acceleration extrapolation of the odometry.
+VehicleState ego_at(const Odometry& o, std::uint64_t t_us, double lateral) {
+  const double dt = seconds_between(o.t_us, t_us);
+  return VehicleState{o.s + o.v * dt + 0.5 * o.a * dt * dt, o.v + o.a * dt, lateral};
+}
+
+void update_odometry(Odometry& o, const hal::EgoState& m, std::uint64_t t_us) {
+  if (!o.initialised) {
+    o = Odometry{true, 0.0, m.ego_speed_mps, m.ego_accel_mps2, t_us};
+    return;
+  }
+  if (t_us < o.t_us) { return; }  // older than what we have: keep the newer reference
+  double dt = seconds_between(o.t_us, t_us);
+  if (dt > 1.0) { dt = 1.0; }  // after a long outage the position is re-based, not integrated blind
+  o.s += 0.5 * (o.v + m.ego_speed_mps) * dt;
+  o.v = m.ego_speed_mps;
+  o.a = m.ego_accel_mps2;
+  o.t_us = t_us;
+}
+
+void update_track(ObjectTrack& tr, const hal::Object& m, const Odometry& o, std::uint64_t t_us, double lateral) {
+  if (m.obj_quality == 0U) {
+    tr.present = false;
+    return;
+  }
+  const double age_s = (m.obj_meas_age_s > 0.0) ? m.obj_meas_age_s : 0.0;
+  const std::uint64_t age_us = static_cast<std::uint64_t>(age_s * 1.0e6 + 0.5);
+  tr.t_meas_us = (age_us < t_us) ? t_us - age_us : 0U;
+  const VehicleState ego = ego_at(o, tr.t_meas_us, lateral);
+  tr.x = VehicleState{ego.s + m.obj_dist_long_m, ego.v + m.obj_rel_speed_mps, lateral + m.obj_lat_offset_m};
+  tr.id = m.obj_id;
+  tr.present = true;
+}
+
+hal::QpStatus qp_status_of(qp::Status s) {
+  const auto v = static_cast<std::uint8_t>(s);
+  return (v <= static_cast<std::uint8_t>(hal::QpStatus::kNotSetUp)) ? static_cast<hal::QpStatus>(v)
+                                                                     : hal::QpStatus::kInvalidInput;
+}
+
+// Steps that bypass controller_step still enter the controller's delay history (the command
+// is in the powertrain either way) and break the cut-in tracker's step-to-step continuity.
+void bypass_controller(EcuCore& e, double a_d) {
+  static_cast<void>(e.ctrl.past_accel.shift(a_d));
+  e.ctrl.cutin.have_previous = false;
+}
+
+}  // namespace
+
+const char* ecu_state_name(EcuState s) {
+  switch (s) {
+    case EcuState::kNormal: return "normal";
+    case EcuState::kDegradedObjects: return "degraded_objects";
+    case EcuState::kFallback: return "fallback";
+  }
+  return "?";
+}
+
+hal::CtrlMode ctrl_mode_of(ControlMode m) {
+  switch (m) {
+    case ControlMode::kOvm: return hal::CtrlMode::kOvm;
+    case ControlMode::kEcoNoCutin: return hal::CtrlMode::kEcoMpc;
+    case ControlMode::kEcoCutin: return hal::CtrlMode::kCutInAware;
+    case ControlMode::kFallback: return hal::CtrlMode::kFallback;
+  }
+  return hal::CtrlMode::kFallback;
+}
+
+hal::ReceiverConfig ecu_receiver_config(EcuClock clock) {
+  hal::ReceiverConfig c{};
+  // SilSync exists only in lockstep; in real time its absence is no timeout.
+  c.expected_mask = (clock == EcuClock::kLockstep)
+                        ? hal::kEcuExpectedMask
+                        : (hal::kEcuExpectedMask & ~hal::rx_mask(hal::MessageIndex::kSilSync));
+  c.timeout_cycles = (clock == EcuClock::kLockstep) ? 6U : 3U;
+  return c;
+}
+
+bool ecu_init(EcuCore& e, const EcuConfig& config, std::uint64_t now_us) {
+  e.config = config;
+  hal::receiver_init(e.rx, ecu_receiver_config(config.clock), now_us);
+  e.tx = hal::Transmitter{};
+  e.odo = Odometry{};
+  for (ObjectTrack& t : e.tracks) { t = ObjectTrack{}; }
+  for (std::uint32_t& r : e.rejects_since_valid) { r = 0U; }
+  for (std::uint8_t& q : e.qualified) { q = 2U; }  // start-up: the first frame is usable
+  e.in = ControllerInput{};
+  e.out = ControllerOutput{};
+  e.accel_command = 0.0;
+  e.state = EcuState::kNormal;
+  e.mode = hal::CtrlMode::kInactive;
+  e.reason = hal::FallbackReason::kNone;
+  e.expected_step = 0U;
+  e.sync_step = 0U;
+  e.stats = EcuStats{};
+  const bool hold_ok = config.object_hold_s >= 0.0 && config.object_hold_s <= 5.0;  // also rejects NaN
+  e.controller_ok = controller_init(e.ctrl, config.controller) && hold_ok;
+  return e.controller_ok;
+}
+
+EcuEvent ecu_on_frame(EcuCore& e, const hal::CanFrame& f) {
+  ++e.stats.frames;
+  const hal::RxVerdict verdict = hal::receiver_on_frame(e.rx, f);
+  e.last_verdict = verdict;
+  const int idx = (f.flags == 0U) ? hal::message_index(f.id) : -1;
+  if (!hal::rx_accepted(verdict)) {
+    // A counter jump is the receiver resynchronising after lost frames: a loss, not bad data.
+    if (idx >= 0 && verdict != hal::RxVerdict::kCounterJump) { ++e.rejects_since_valid[static_cast<std::size_t>(idx)]; }
+    return EcuEvent::kNone;
+  }
+  if (idx < 0) { return EcuEvent::kNone; }  // accepted frames always have a DBC id
+  ++e.stats.accepted;
+  const auto i = static_cast<std::size_t>(idx);
+  // last_delta 0: accepted without a counter reference, i.e. the receiver restarted the sequence
+  // after a timeout (it detects the timeout itself when the late frame arrives). Except for the
+  // very first frame, such a frame must be confirmed by an in-sequence successor.
+  const std::uint8_t delta = e.rx.msgs[i].counter.last_delta;
+  if (delta == 0U && e.rx.msgs[i].accepted > 1U) {
+    e.qualified[i] = 1U;
+  } else if (e.qualified[i] == 0U) {
+    e.qualified[i] = 1U;
+  } else if (e.qualified[i] == 1U && delta == 1U) {
+    e.qualified[i] = 2U;
+  }
+  if (e.qualified[i] == 2U) { e.rejects_since_valid[i] = 0U; }  // kept while re-qualifying: the reason
+  if (i == msg_index(hal::MessageIndex::kEgoState)) {
+    update_odometry(e.odo, e.rx.inputs.ego.value, f.timestamp_us);
+  } else if (i >= hal::kObjectFirstIndex && i < hal::kObjectFirstIndex + hal::kNumObjectSlots) {
+    const std::size_t slot = i - hal::kObjectFirstIndex;
+    update_track(e.tracks[slot], e.rx.inputs.objects[slot].value, e.odo, f.timestamp_us, e.config.ego_lateral_m);
+  } else if (i == msg_index(hal::MessageIndex::kSilSync)) {
+    const hal::SilSync& s = e.rx.inputs.sil_sync.value;
+    switch (s.sync_cmd) {
+      case hal::SyncCmd::kStep:
+        if (s.step_counter != e.expected_step) { ++e.stats.sync_gaps; }
+        e.sync_step = s.step_counter;
+        e.expected_step = s.step_counter + 1U;
+        return EcuEvent::kStep;
+      case hal::SyncCmd::kReset: return EcuEvent::kReset;
+      case hal::SyncCmd::kStop: return EcuEvent::kStop;
+    }
+  }
+  return EcuEvent::kNone;
+}
+
+void ecu_step(EcuCore& e, double t_s, std::uint64_t now_us) {
+  hal::receiver_update(e.rx, now_us);
+  for (std::size_t i = 0; i < hal::kNumMessages; ++i) {
+    if (e.rx.msgs[i].timed_out) { e.qualified[i] = 0U; }
+  }
+  ++e.stats.steps;
+  const ModelParams& p = e.config.controller.params;
+  const double lateral = e.config.ego_lateral_m;
+  ControllerInput& in = e.in;
+  in = ControllerInput{};
+  in.t_s = t_s;
+
+  EcuState state = EcuState::kNormal;
+  hal::FallbackReason reason = hal::FallbackReason::kNone;
+  // Ego state: needed for everything; without it only the fallback command is possible.
+  const std::size_t ego_i = msg_index(hal::MessageIndex::kEgoState);
+  const bool ego_ok = e.rx.inputs.ego.valid && e.qualified[ego_i] == 2U && e.odo.initialised;
+  if (e.odo.initialised) { in.ego = ego_at(e.odo, now_us, lateral); }
+  if (!ego_ok) {
+    state = EcuState::kFallback;
+    reason = (e.rejects_since_valid[msg_index(hal::MessageIndex::kEgoState)] > 0U)
+                 ? hal::FallbackReason::kInputInvalid
+                 : hal::FallbackReason::kInputTimeout;
+  }
+  // Object list: fresh slots as received, stale ones extrapolated at constant speed for at most
+  // object_hold_s; a track stale for longer, or the whole list stale for longer, is unusable.
+  int stale = 0;
+  int stale_beyond_hold = 0;
+  int present_beyond_hold = 0;
+  bool stale_invalid = false;
+  const auto hold_us = static_cast<std::uint64_t>(e.config.object_hold_s * 1.0e6);
+  for (std::size_t slot = 0; slot < hal::kNumObjectSlots; ++slot) {
+    const hal::Latest<hal::Object>& latest = e.rx.inputs.objects[slot];
+    const ObjectTrack& tr = e.tracks[slot];
+    const bool fresh = latest.valid && e.qualified[hal::kObjectFirstIndex + slot] == 2U;
+    bool usable = fresh;
+    if (!fresh) {
+      ++stale;
+      const std::uint64_t since = (latest.updates == 0U) ? e.rx.start_us : latest.rx_time_us;
+      const std::uint64_t age = (now_us > since) ? now_us - since : 0U;
+      if (e.rejects_since_valid[hal::kObjectFirstIndex + slot] > 0U) { stale_invalid = true; }
+      if (age > hold_us) {
+        ++stale_beyond_hold;
+        if (tr.present) { ++present_beyond_hold; }
+      } else {
+        usable = true;
+      }
+    }
+    if (usable && tr.present && in.n_objects < kMaxObjects) {
+      const double dt = seconds_between(tr.t_meas_us, now_us);
+      in.objects[in.n_objects++] =
+          TrackedObject{VehicleState{tr.x.s + tr.x.v * dt, tr.x.v, tr.x.l}, tr.id, true};
+    }
+  }
+  if (state != EcuState::kFallback && stale > 0) {
+    const bool unusable = present_beyond_hold > 0 || stale_beyond_hold == static_cast<int>(hal::kNumObjectSlots);
+    state = unusable ? EcuState::kFallback : EcuState::kDegradedObjects;
+    reason = stale_invalid ? hal::FallbackReason::kInputInvalid : hal::FallbackReason::kInputTimeout;
+  }
+  if (!e.controller_ok) {
+    state = EcuState::kFallback;
+    reason = hal::FallbackReason::kQpFailed;
+  }
+
+  double a_d = p.mpc.fallback_accel;
+  if (state == EcuState::kFallback) {
+    // Safe command: hold the gentle braking of the controller's own last resort (fallback_accel).
+    e.out = ControllerOutput{};
+    e.out.mode = ControlMode::kFallback;
+    e.out.p_leader = probability(e.ctrl.cutin.belief, game::Role::kLeader);
+    if (ego_ok) {  // still report who is ahead (eqn determine_preceding_vehicle)
+      const int pred = find_predecessor(p.geometry, in.ego, in.objects, in.n_objects);
+      e.out.predecessor_id = (pred >= 0) ? static_cast<int>(in.objects[pred].id) : -1;
+    }
+    bypass_controller(e, a_d);
+  } else {
+    // Degraded objects: the game-based prediction needs consistent tracks; run the baseline MPC.
+    const ControllerKind configured = e.config.controller.kind;
+    const bool demote = (state == EcuState::kDegradedObjects) && configured == ControllerKind::kCutinAware;
+    const ControllerKind kind = demote ? ControllerKind::kEcoBaseline : configured;
+    if (e.ctrl.config.kind != kind) {
+      e.ctrl.config.kind = kind;
+      e.ctrl.cutin.have_previous = false;
+    }
+    controller_step(e.ctrl, in, e.out);
+    a_d = e.out.accel_command;
+    if (e.out.mode == ControlMode::kFallback || !std::isfinite(a_d)) {
+      state = EcuState::kFallback;
+      reason = hal::FallbackReason::kQpFailed;
+      ++e.stats.qp_failed_steps;
+      if (!std::isfinite(a_d)) { a_d = p.mpc.fallback_accel; }
+    }
+  }
+  if (a_d > kDbcAccelLimit) { a_d = kDbcAccelLimit; }
+  if (a_d < -kDbcAccelLimit) { a_d = -kDbcAccelLimit; }
+  e.accel_command = a_d;
+  if (e.stats.steps > 1U && state != e.state) { ++e.stats.state_changes; }
+  e.state = state;
+  e.reason = reason;
+  e.mode = (state == EcuState::kFallback) ? hal::CtrlMode::kFallback : ctrl_mode_of(e.out.mode);
+  switch (state) {
+    case EcuState::kNormal: ++e.stats.normal_steps; break;
+    case EcuState::kDegradedObjects: ++e.stats.degraded_steps; break;
+    case EcuState::kFallback: ++e.stats.fallback_steps; break;
+  }
+}
+
+void ecu_transmit(EcuCore& e, std::uint32_t step_time_us, bool overrun, EcuTxFrames& out) {
+  out.count = 0;
+  if (overrun) { ++e.stats.overruns; }
+  hal::ControllerOutput m{};
+  m.desired_accel_mps2 = e.accel_command;
+  m.ctrl_mode = e.mode;
+  double pl = e.out.p_leader;
+  if (!(pl >= 0.0)) { pl = 0.0; }  // also maps NaN to 0
+  if (pl > 1.0) { pl = 1.0; }
+  m.p_leader = pl;
+  m.cut_in_flag = (e.state != EcuState::kFallback) && e.out.cutin_predicted;
+  m.predecessor_id = (e.out.predecessor_id >= 0 && e.out.predecessor_id < static_cast<int>(hal::kPredecessorIdNone))
+                         ? static_cast<std::uint8_t>(e.out.predecessor_id)
+                         : hal::kPredecessorIdNone;
+  if (hal::tx_encode(e.tx, m, out.frames[out.count]).ok()) {
+    ++out.count;
+  } else {
+    ++e.stats.encode_failures;
+  }
+  hal::Heartbeat h{};
+  h.loop_overruns = static_cast<std::uint8_t>(e.stats.overruns & 0xFFU);
+  h.rejected_frames = static_cast<std::uint16_t>(hal::rejected_frames(e.rx.rejects) % 4096U);
+  const bool second = e.out.mode == ControlMode::kEcoCutin;
+  const qp::Result& r = second ? e.out.qp_cutin : e.out.qp_nocutin;
+  h.qp_status = qp_status_of(r.status);
+  h.qp_iterations = static_cast<std::uint8_t>((r.iterations > 255) ? 255 : (r.iterations < 0 ? 0 : r.iterations));
+  h.fallback_reason = e.reason;
+  h.step_time_us = static_cast<std::uint16_t>((step_time_us > 65535U) ? 65535U : step_time_us);
+  if (hal::tx_encode(e.tx, h, out.frames[out.count]).ok()) {
+    ++out.count;
+  } else {
+    ++e.stats.encode_failures;
+  }
+}
+
+}  // namespace ecodrive::ecu

@@ -1,0 +1,241 @@
+// Fault injection in the SIL (in-process bus, lockstep): each fault is detected and counted, the
+// ECU's mode changes are the documented ones (docs/ecu_sil.md), nothing crashes, no collision,
+// and no valid frame is lost.
+#include <gtest/gtest.h>
+
+#include "ecodrive_sil_can/can_loop.hpp"
+
+namespace ecodrive::silcan {
+namespace {
+
+using hal::FallbackReason;
+using hal::RxVerdict;
+
+constexpr int kClean = static_cast<int>(FrameTag::kClean);
+constexpr int kModified = static_cast<int>(FrameTag::kModified);
+constexpr int kDelayed = static_cast<int>(FrameTag::kDelayed);
+constexpr int kBabble = static_cast<int>(FrameTag::kBabble);
+int v(RxVerdict r) { return static_cast<int>(r); }
+
+struct FaultRun {
+  sil::RunResult result;
+  CanRunReport rep;
+};
+
+// The cut-in-in-front scenario (leader role) with the proposed controller: every module is busy.
+FaultRun run_with(const FaultConfig& faults, ControllerKind kind = ControllerKind::kCutinAware) {
+  const sil::Scenario sc = sil::paper_cutin_scenario(paper_fit(), 30.0, 0, 1);
+  ControllerConfig cfg;
+  cfg.params = sc.params;
+  cfg.kind = kind;
+  cfg.mpc_delay_steps = 6;
+  CanRunOptions opt;
+  opt.faults = faults;
+  FaultRun r;
+  std::string error;
+  EXPECT_TRUE(run_can_inproc(sc, cfg, opt, r.result, r.rep, error)) << error;
+  return r;
+}
+
+std::uint32_t accepted(const CanRunReport& r, int tag) {
+  return r.verdicts[tag][v(RxVerdict::kAccepted)] + r.verdicts[tag][v(RxVerdict::kAcceptedLost)];
+}
+
+// Invariants of every faulted run.
+void expect_safe(const FaultRun& r, const char* what, bool receiver_may_accept_modified = false) {
+  EXPECT_EQ(r.result.overlap_samples, 0) << what;
+  EXPECT_EQ(r.result.samples.size(), 150U) << what;
+  EXPECT_EQ(r.rep.ecu_port.dropped, 0U) << what << ": the ECU's receive queue overflowed";
+  // A modified or babbled frame is never accepted; a clean one only fails a counter resync.
+  if (!receiver_may_accept_modified) { EXPECT_EQ(accepted(r.rep, kModified), 0U) << what; }
+  EXPECT_EQ(accepted(r.rep, kBabble), 0U) << what;
+  std::uint32_t clean_rejected = 0;
+  for (int k = 0; k < 10; ++k) {
+    if (k != v(RxVerdict::kAccepted) && k != v(RxVerdict::kAcceptedLost) && k != v(RxVerdict::kCounterJump)) {
+      clean_rejected += r.rep.verdicts[kClean][k];
+    }
+  }
+  EXPECT_EQ(clean_rejected, 0U) << what << ": a valid frame was rejected";
+}
+
+bool all_normal(const CanRunReport& r, int from, int to) {
+  for (int k = from; k < to; ++k) {
+    if (r.ecu_state[static_cast<std::size_t>(k)] != ecu::EcuState::kNormal) { return false; }
+  }
+  return true;
+}
+
+TEST(CanFaults, NoFaultBaseline) {
+  const FaultRun r = run_with(FaultConfig{});
+  expect_safe(r, "baseline");
+  EXPECT_EQ(hal::rejected_frames(r.rep.ecu_rejects), 0U);
+  EXPECT_EQ(r.rep.ecu_rejects.timeout, 0U);
+  EXPECT_EQ(r.rep.vehicle.commands_missing, 0U);
+}
+
+class DropRate : public ::testing::TestWithParam<double> {};
+
+TEST_P(DropRate, DroppedFramesAreCountedAndTolerated) {
+  FaultConfig f;
+  f.drop_rate = GetParam();
+  const FaultRun r = run_with(f);
+  expect_safe(r, "drops");
+  ASSERT_GT(r.rep.faults.dropped, 0U);
+  // Every drop shows up as a counter gap (lost_frames), a resync or a timeout.
+  const hal::RejectCounters& c = r.rep.ecu_rejects;
+  EXPECT_GT(c.lost_frames + c.counter_jump + c.timeout, 0U);
+  EXPECT_LE(c.lost_frames, r.rep.faults.dropped);
+  // Every clean frame was accepted, except resyncs after >= 2 consecutive losses.
+  EXPECT_EQ(accepted(r.rep, kClean) + r.rep.verdicts[kClean][v(RxVerdict::kCounterJump)], r.rep.ecu.frames);
+  // Steps that are not normal are input timeouts, never invalid input or QP failures here.
+  for (std::size_t k = 0; k < r.rep.ecu_state.size(); ++k) {
+    if (r.rep.ecu_state[k] != ecu::EcuState::kNormal && r.rep.ecu_reason[k] != FallbackReason::kNone) {
+      EXPECT_TRUE(r.rep.ecu_reason[k] == FallbackReason::kInputTimeout ||
+                  r.rep.ecu_reason[k] == FallbackReason::kQpFailed)
+          << "step " << k;
+    }
+  }
+  if (GetParam() >= 0.2) { EXPECT_GT(r.rep.ecu.degraded_steps + r.rep.ecu.fallback_steps, 0U); }
+}
+
+INSTANTIATE_TEST_SUITE_P(Rates, DropRate, ::testing::Values(0.01, 0.05, 0.2, 0.5));
+
+TEST(CanFaults, DelayedFramesAreRejectedAsStale) {
+  FaultConfig f;
+  f.delay_rate = 0.05;
+  f.delay_steps = 1;
+  const FaultRun r = run_with(f);
+  expect_safe(r, "delays");
+  ASSERT_GT(r.rep.faults.delayed, 0U);
+  // A late frame arrives after a newer one: its alive counter went backwards.
+  const std::uint32_t late = r.rep.faults.delayed;
+  EXPECT_EQ(r.rep.verdicts[kDelayed][v(RxVerdict::kCounterJump)] + r.rep.verdicts[kDelayed][v(RxVerdict::kRepeatedCounter)] +
+                accepted(r.rep, kDelayed),
+            late);
+  EXPECT_EQ(accepted(r.rep, kDelayed), 0U) << "stale data accepted";
+}
+
+TEST(CanFaults, CorruptedCrcIsDetected) {
+  FaultConfig f;
+  f.corrupt_rate = 0.1;
+  const FaultRun r = run_with(f);
+  expect_safe(r, "corruption");
+  ASSERT_GT(r.rep.faults.corrupted, 0U);
+  EXPECT_EQ(r.rep.verdicts[kModified][v(RxVerdict::kBadCrc)], r.rep.faults.corrupted);
+  EXPECT_EQ(r.rep.ecu_rejects.bad_crc, r.rep.faults.corrupted);
+}
+
+TEST(CanFaults, FrozenCounterIsDetectedThenRecovers) {
+  FaultConfig f;
+  f.target = 1U;  // EgoState
+  f.freeze_from = 50;
+  f.freeze_steps = 10;
+  const FaultRun r = run_with(f);
+  // The HAL receiver drops its counter reference on a timeout and then accepts the next frame
+  // (kFirst) even with the stuck counter; the ECU core does not use it until it re-qualifies.
+  expect_safe(r, "frozen counter", true);
+  const std::uint32_t repeated = r.rep.verdicts[kModified][v(RxVerdict::kRepeatedCounter)];
+  EXPECT_GT(repeated, 0U);
+  EXPECT_EQ(repeated + accepted(r.rep, kModified), 9U);  // the first frame (step 50) is genuine
+  EXPECT_LE(accepted(r.rep, kModified), r.rep.ecu_rejects.timeout);  // only right after a timeout
+  EXPECT_TRUE(all_normal(r.rep, 0, 52));  // step 51 still has the step-50 frame (100 ms < 120 ms)
+  for (int k = 52; k < 60; ++k) {
+    EXPECT_EQ(r.rep.ecu_state[static_cast<std::size_t>(k)], ecu::EcuState::kFallback) << k;
+    EXPECT_EQ(r.rep.ecu_reason[static_cast<std::size_t>(k)], FallbackReason::kInputInvalid) << k;
+  }
+  EXPECT_TRUE(all_normal(r.rep, 62, 150));  // re-qualified with two in-sequence frames
+}
+
+TEST(CanFaults, OutOfRangeEgoSignalIsRejected) {
+  FaultConfig f;
+  f.target = 1U;
+  f.range_from = 60;
+  f.range_steps = 5;
+  const FaultRun r = run_with(f);
+  expect_safe(r, "out of range");
+  EXPECT_EQ(r.rep.verdicts[kModified][v(RxVerdict::kOutOfRange)], 5U);
+  EXPECT_EQ(r.rep.ecu_state[62], ecu::EcuState::kFallback);
+  EXPECT_EQ(r.rep.ecu_reason[62], FallbackReason::kInputInvalid);
+  EXPECT_EQ(r.rep.ecu_state[65], ecu::EcuState::kFallback);  // re-qualifying
+  EXPECT_TRUE(all_normal(r.rep, 66, 150));
+}
+
+TEST(CanFaults, OutOfRangeObjectSignalDegrades) {
+  FaultConfig f;
+  f.target = 2U;
+  f.range_from = 60;
+  f.range_steps = 4;
+  const FaultRun r = run_with(f);
+  expect_safe(r, "object out of range");
+  EXPECT_EQ(r.rep.verdicts[kModified][v(RxVerdict::kOutOfRange)], 4U * 8U);
+  // Objects: stale after 300 ms, extrapolated (degraded, baseline MPC) up to 0.5 s.
+  EXPECT_EQ(r.rep.ecu_state[63], ecu::EcuState::kDegradedObjects);
+  EXPECT_EQ(r.rep.ecu_reason[63], FallbackReason::kInputInvalid);
+  EXPECT_TRUE(all_normal(r.rep, 65, 150));
+}
+
+TEST(CanFaults, NanSensorValueIsNeverSentAndTimesOut) {
+  FaultConfig f;
+  f.nan_from = 40;
+  f.nan_steps = 5;
+  const FaultRun r = run_with(f);
+  expect_safe(r, "NaN");
+  EXPECT_EQ(r.rep.vehicle.encode_failures, 5U);  // the codec refused every NaN
+  EXPECT_EQ(r.rep.ecu_state[41], ecu::EcuState::kFallback);
+  EXPECT_EQ(r.rep.ecu_reason[41], FallbackReason::kInputTimeout);
+  EXPECT_EQ(r.rep.ecu_state[44], ecu::EcuState::kFallback);
+  EXPECT_EQ(r.rep.ecu_state[45], ecu::EcuState::kFallback);  // re-qualifying
+  EXPECT_TRUE(all_normal(r.rep, 46, 150));
+  EXPECT_GE(r.rep.ecu_rejects.timeout, 1U);
+}
+
+TEST(CanFaults, BabblingNodeLosesNoValidData) {
+  FaultConfig f;
+  f.babble_from = 20;
+  f.babble_steps = 50;
+  f.babble_frames = 200;
+  const FaultRun r = run_with(f);
+  const FaultRun clean = run_with(FaultConfig{});
+  expect_safe(r, "babble");
+  EXPECT_EQ(r.rep.faults.babbled, 200U * 50U);
+  // Unknown-id frames never reach the ECU (acceptance filter); garbage on the EgoState id is
+  // rejected by the CRC.
+  EXPECT_EQ(r.rep.verdicts[kBabble][v(RxVerdict::kBadCrc)], 100U * 50U);
+  EXPECT_EQ(r.rep.ecu_port.filtered, 100U * 50U + clean.rep.ecu_port.filtered);
+  // Nothing valid was lost: the run is bit-identical to the fault-free one.
+  EXPECT_EQ(r.result.energy, clean.result.energy);
+  EXPECT_TRUE(all_normal(r.rep, 0, 150) == all_normal(clean.rep, 0, 150));
+  EXPECT_EQ(r.rep.ecu_rejects.timeout, 0U);
+}
+
+TEST(CanFaults, EcuKilledAndRestartedMidRun) {
+  FaultConfig f;
+  f.ecu_kill_at = 50;
+  f.ecu_dead_steps = 10;
+  const FaultRun r = run_with(f);
+  expect_safe(r, "ECU restart");
+  EXPECT_EQ(r.rep.ecu_restarts, 1U);
+  EXPECT_EQ(r.rep.vehicle.commands_missing, 10U);  // the vehicle braked gently on its own
+  for (int k = 50; k < 60; ++k) { EXPECT_FALSE(r.rep.ecu_alive[static_cast<std::size_t>(k)]) << k; }
+  for (int k = 50; k < 60; ++k) {
+    EXPECT_NEAR(r.result.samples[static_cast<std::size_t>(k)].accel_command, paper_fit().mpc.fallback_accel, 1e-12);
+  }
+  // The restarted ECU has fresh inputs before its first sync: normal immediately.
+  EXPECT_TRUE(r.rep.ecu_alive[60]);
+  EXPECT_TRUE(all_normal(r.rep, 60, 150));
+}
+
+TEST(CanFaults, ParseFaultSpec) {
+  FaultConfig f;
+  std::string error;
+  EXPECT_TRUE(parse_faults("drop_rate=0.1,babble_from=3,babble_steps=2", f, error)) << error;
+  EXPECT_DOUBLE_EQ(f.drop_rate, 0.1);
+  EXPECT_EQ(f.babble_steps, 2);
+  EXPECT_FALSE(parse_faults("drop_rate=2", f, error));
+  EXPECT_FALSE(parse_faults("bogus=1", f, error));
+  EXPECT_NE(error.find("bogus"), std::string::npos);
+  EXPECT_FALSE(parse_faults("drop_rate=abc", f, error));
+}
+
+}  // namespace
+}  // namespace ecodrive::silcan
