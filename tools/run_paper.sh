@@ -1,16 +1,39 @@
 #!/usr/bin/env bash
-# Main job: build the host release, run the paper's closed-loop scenarios, print the energy
-# tables beside the paper's, and write CSV time series and PNG plots.
-# Usage: tools/run_paper.sh [OUT_DIR]   (default: out/)
+# Main job: build the host release, run the paper's closed-loop scenarios in-process (tables
+# beside the paper's, CSV time series, PNG plots), then the same scenarios through the CAN path:
+# ECU and SIL as two processes over real vcan (native, or in a qemu VM), or the in-process bus
+# where neither is available; it prints which transport ran.
+# Usage: tools/run_paper.sh [OUT_DIR] [--seeds N] [--no-can]   (default: out/, 10 seeds)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-out=${1:-out}
+out=out
+seeds=10
+can=1
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --seeds) seeds=$2; shift 2 ;;
+    --no-can) can=0; shift ;;
+    -*) echo "run_paper: unknown option $1" >&2; exit 2 ;;
+    *) out=$1; shift ;;
+  esac
+done
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 
-"$root/tools/install_deps.sh" build plot
+groups=(build plot)
+[[ $can -eq 1 ]] && groups+=(vm)
+"$root/tools/install_deps.sh" "${groups[@]}"
 cd "$root"
 cmake --preset host-release >/dev/null
-cmake --build --preset host-release -j2 --target ecodrive_paper
-"$root/build/host-release/sil/ecodrive_paper" --out "$out"
+cmake --build --preset host-release -j2 --target ecodrive_paper ecu sil
+
+echo "== In-process closed loop (direct)"
+"$root/build/host-release/sil/ecodrive_paper" --out "$out" --seeds "$seeds"
 /usr/bin/python3 "$root/tools/plot_runs.py" "$out"
+
+if [[ $can -eq 1 ]]; then
+  echo
+  echo "== Through the CAN path (ECU sees only CAN frames)"
+  "$root/tools/run_sil_vcan.sh" --mode auto --build "$root/build/host-release" --seeds "$seeds" \
+    --out "$out/can" --check
+fi
