@@ -149,6 +149,7 @@ bool controller_init(Controller& c, const ControllerConfig& config) {
   c.config = config;
   c.ready = false;
   c.cutin = CutinTracker{};
+  c.cutin_suspended = false;
   const ModelParams& p = config.params;
   if (config.mpc_delay_steps < 0 || config.mpc_delay_steps > static_cast<int>(kMaxDelaySteps)) {
     return false;
@@ -163,6 +164,16 @@ bool controller_init(Controller& c, const ControllerConfig& config) {
   if (belief_reset(c.cutin.belief, p.estimator) != EstimatorStatus::kOk) { return false; }
   c.ready = true;
   return true;
+}
+
+void controller_suspend_cutin(Controller& c, bool suspended) {
+  if (suspended && !c.cutin_suspended) { c.cutin.have_previous = false; }
+  c.cutin_suspended = suspended;
+}
+
+void controller_record_external_command(Controller& c, double a_d) {
+  static_cast<void>(c.past_accel.shift(a_d));
+  c.cutin.have_previous = false;
 }
 
 void controller_step(Controller& c, const ControllerInput& in, ControllerOutput& out) {
@@ -212,7 +223,7 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
     out.mode = (c.plan_nocutin.fallback == MpcFallback::kNone) ? ControlMode::kEcoNoCutin : ControlMode::kFallback;
 
     // Algorithm lines 4-11: only the proposed controller looks at the cut-in candidate.
-    const int cand = (c.config.kind == ControllerKind::kCutinAware)
+    const int cand = (c.config.kind == ControllerKind::kCutinAware && !c.cutin_suspended)
                          ? find_cutin_candidate(p, in.ego, in.objects, in.n_objects)
                          : -1;
     if (cand >= 0) {

@@ -60,11 +60,6 @@ hal::QpStatus qp_status_of(qp::Status s) {
 
 // Steps that bypass controller_step still enter the controller's delay history (the command
 // is in the powertrain either way) and break the cut-in tracker's step-to-step continuity.
-void bypass_controller(EcuCore& e, double a_d) {
-  static_cast<void>(e.ctrl.past_accel.shift(a_d));
-  e.ctrl.cutin.have_previous = false;
-}
-
 }  // namespace
 
 const char* ecu_state_name(EcuState s) {
@@ -237,16 +232,10 @@ void ecu_step(EcuCore& e, double t_s, std::uint64_t now_us) {
       const int pred = find_predecessor(p.geometry, in.ego, in.objects, in.n_objects);
       e.out.predecessor_id = (pred >= 0) ? static_cast<int>(in.objects[pred].id) : -1;
     }
-    bypass_controller(e, a_d);
+    controller_record_external_command(e.ctrl, a_d);
   } else {
     // Degraded objects: the game-based prediction needs consistent tracks; run the baseline MPC.
-    const ControllerKind configured = e.config.controller.kind;
-    const bool demote = (state == EcuState::kDegradedObjects) && configured == ControllerKind::kCutinAware;
-    const ControllerKind kind = demote ? ControllerKind::kEcoBaseline : configured;
-    if (e.ctrl.config.kind != kind) {
-      e.ctrl.config.kind = kind;
-      e.ctrl.cutin.have_previous = false;
-    }
+    controller_suspend_cutin(e.ctrl, state == EcuState::kDegradedObjects);
     controller_step(e.ctrl, in, e.out);
     a_d = e.out.accel_command;
     if (e.out.mode == ControlMode::kFallback || !std::isfinite(a_d)) {

@@ -91,6 +91,7 @@ struct Controller {
   MpcOutput plan_cutin{};                  ///< plan of the cut-in solve (Algorithm line 10)
   CutinTracker cutin{};                    ///< cut-in candidate, role belief, game solution
   game::GameWorkspace game_ws{};           ///< workspace of the leader-follower game
+  bool cutin_suspended = false;            ///< run kCutinAware as the baseline (controller_suspend_cutin)
   bool ready = false;
 };
 
@@ -99,6 +100,15 @@ bool controller_init(Controller& c, const ControllerConfig& config);
 
 /// One 10 Hz step (Algorithm alg:eco_driving for kCutinAware; its steps 2, 7, 11 for the baseline).
 void controller_step(Controller& c, const ControllerInput& in, ControllerOutput& out);
+
+/// Suspend or resume the cut-in handling of a kCutinAware controller: while suspended it runs as
+/// the eco-driving baseline (Algorithm lines 2, 3, 12 only) and forgets the candidate's history.
+/// Used by an ECU supervisor when the object list is degraded.
+void controller_suspend_cutin(Controller& c, bool suspended);
+
+/// Record a command a_d applied without controller_step (an ECU fallback), so that the MPC's
+/// delay history a(0..q-1|t) keeps holding the commands actually in the powertrain.
+void controller_record_external_command(Controller& c, double a_d);
 
 /// Index of the preceding vehicle of `self` among `objects` (eqn determine_preceding_vehicle),
 /// ignoring objects[exclude]; -1 if none.
