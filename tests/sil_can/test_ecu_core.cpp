@@ -171,7 +171,8 @@ TEST(EcuCore, StaleObjectSlotDegradesThenFallsBack) {
     if (k == 9) {
       // Extrapolated track still in the list while stale; cut-in handling off.
       EXPECT_EQ(e->in.n_objects, 1);
-      EXPECT_EQ(e->ctrl.config.kind, ControllerKind::kEcoBaseline);
+      EXPECT_TRUE(e->ctrl.cutin_suspended);
+      EXPECT_EQ(e->ctrl.config.kind, ControllerKind::kCutinAware);  // configuration untouched
     }
   }
   // Objects: 6 x 50 ms = 300 ms timeout (2 missing steps tolerated), then degraded while the
