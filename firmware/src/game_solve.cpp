@@ -193,9 +193,9 @@ bool may_interact(const Context& c, const GameWorkspace& ws, const SeqView& sc, 
   for (int k = 0; k < kHorizon; ++k) {
     const VehicleState& x = *sc.x[k];
     double s_lo = x.s;
-    double s_hi = x.s;
+    double s_hi = s_lo;
     double l_lo = x.l;
-    double l_hi = x.l;
+    double l_hi = l_lo;
     if (c.sub > 1) {  // the whole step, as in ego_bounds
       const VehicleState& xp = *sc.prev[k];
       s_lo = (xp.s < s_lo) ? xp.s : s_lo;
@@ -289,7 +289,7 @@ void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWork
         const int e = kEgoTable.first_seq[n];
         SeqView xe{};
         ego_view(ws, e, xe);
-        const std::uint16_t m = eval_pair(c, xc, xe);
+        const unsigned m = eval_pair(c, xc, xe);
         ++evaluations;
         if (m != 0U) {
           const unsigned coll = (m >> kPairCollShift) & 31U;

@@ -117,7 +117,7 @@ CandumpStatus candump_format(const CanFrame& f, const char* ifname, char* out, s
     }
   } else {
     for (std::size_t i = 0; i < f.dlc; ++i) {
-      o.put(kHex[(f.data[i] >> 4U) & 0x0FU]);
+      o.put(kHex[(static_cast<unsigned>(f.data[i]) >> 4U) & 0x0FU]);
       o.put(kHex[f.data[i] & 0x0FU]);
     }
   }
@@ -251,7 +251,8 @@ CandumpStatus candump_parse(const char* line, std::size_t len, CanFrame& f,
       if (hi < 0 || lo < 0) {
         return CandumpStatus::kBadData;
       }
-      out.data[n] = static_cast<std::uint8_t>((hi << 4) | lo);
+      out.data[n] =
+          static_cast<std::uint8_t>((static_cast<unsigned>(hi) << 4U) | static_cast<unsigned>(lo));
       ++n;
       p += 2U;
     }

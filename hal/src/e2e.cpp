@@ -30,8 +30,8 @@ std::uint8_t crc8_sae_j1850(const std::uint8_t* data, std::size_t len) {
 std::uint8_t e2e_crc(const CanFrame& f, std::uint16_t data_id) {
   std::uint8_t buf[2U + kCanMaxDlc] = {};
   buf[0] = static_cast<std::uint8_t>(data_id & 0xFFU);
-  buf[1] = static_cast<std::uint8_t>((data_id >> 8U) & 0xFFU);
-  const std::size_t dlc = f.dlc > kCanMaxDlc ? kCanMaxDlc : f.dlc;
+  buf[1] = static_cast<std::uint8_t>((static_cast<unsigned>(data_id) >> 8U) & 0xFFU);
+  const std::size_t dlc = (f.dlc > kCanMaxDlc) ? kCanMaxDlc : static_cast<std::size_t>(f.dlc);
   std::size_t n = 2U;
   for (std::size_t i = 1; i < dlc; ++i) {
     buf[n] = f.data[i];

@@ -13,6 +13,7 @@ const char* codec_status_name(CodecStatus s) {
     case CodecStatus::kWrongDlc: return "wrong_dlc";
     case CodecStatus::kWrongId: return "wrong_id";
     case CodecStatus::kBadSlot: return "bad_slot";
+    case CodecStatus::kBadSpec: return "bad_spec";
   }
   return "unknown";
 }
@@ -54,6 +55,10 @@ std::uint64_t low_mask(unsigned len) {
   return len >= 64U ? ~std::uint64_t{0} : ((std::uint64_t{1} << len) - 1U);
 }
 
+// Field lengths a raw value can have (DBC: 1..64 bits). A length of 0 would make the sign bit
+// index length - 1 wrap around (a shift by 2^32 - 1, undefined behaviour).
+bool length_ok(const SignalSpec& s) { return s.length >= 1U && s.length <= 64U; }
+
 // Intel field fully inside the payload: handled as one shift of the 64-bit word.
 bool intel_in_payload(const SignalSpec& s) {
   return s.little_endian && s.length >= 1U &&
@@ -67,7 +72,7 @@ std::uint64_t signal_get_bits(const std::uint8_t (&data)[kCanMaxDlc], const Sign
     return (load_le(data) >> s.start_bit) & low_mask(s.length);
   }
   std::uint64_t bits = 0;
-  const unsigned len = s.length > 64U ? 64U : s.length;
+  const unsigned len = (s.length > 64U) ? 64U : static_cast<unsigned>(s.length);
   for (unsigned i = 0; i < len; ++i) {
     const int pos = bit_position(s, i);
     if (pos < 0 || pos >= static_cast<int>(8U * kCanMaxDlc)) {
@@ -89,7 +94,7 @@ void signal_put_bits(std::uint8_t (&data)[kCanMaxDlc], const SignalSpec& s, std:
     store_le(data, (w & ~mask) | ((bits << s.start_bit) & mask));
     return;
   }
-  const unsigned len = s.length > 64U ? 64U : s.length;
+  const unsigned len = (s.length > 64U) ? 64U : static_cast<unsigned>(s.length);
   for (unsigned i = 0; i < len; ++i) {
     const int pos = bit_position(s, i);
     if (pos < 0 || pos >= static_cast<int>(8U * kCanMaxDlc)) {
@@ -108,6 +113,9 @@ void signal_put_bits(std::uint8_t (&data)[kCanMaxDlc], const SignalSpec& s, std:
 
 CodecStatus signal_decode_raw(const std::uint8_t (&data)[kCanMaxDlc], const SignalSpec& s,
                               std::int64_t& raw) {
+  if (!length_ok(s)) {
+    return CodecStatus::kBadSpec;
+  }
   const std::uint64_t bits = signal_get_bits(data, s);
   std::int64_t value = 0;
   if (s.is_signed && s.length < 64U && ((bits >> (s.length - 1U)) & 1U) != 0U) {
@@ -126,6 +134,9 @@ CodecStatus signal_decode_raw(const std::uint8_t (&data)[kCanMaxDlc], const Sign
 
 CodecStatus signal_encode_raw(std::uint8_t (&data)[kCanMaxDlc], const SignalSpec& s,
                               std::int64_t raw) {
+  if (!length_ok(s)) {
+    return CodecStatus::kBadSpec;
+  }
   if (raw < s.raw_min || raw > s.raw_max) {
     return CodecStatus::kOutOfRange;
   }

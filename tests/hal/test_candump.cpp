@@ -138,7 +138,9 @@ TEST(CandumpFile, WriteReadRoundTripAndReplay) {
     EXPECT_EQ(f.id, 0x100U + k);
     EXPECT_EQ(f.dlc, k % 9U);
     EXPECT_EQ(f.timestamp_us, 1700000000000000ULL + 10000U * k);
-    if (f.dlc > 0) EXPECT_EQ(f.data[f.dlc - 1], static_cast<std::uint8_t>(k + f.dlc - 1));
+    if (f.dlc > 0) {
+      EXPECT_EQ(f.data[f.dlc - 1], static_cast<std::uint8_t>(k + f.dlc - 1));
+    }
     EXPECT_STREQ(ifn, k % 2U == 0U ? "vcan0" : "vcan1");
   }
   EXPECT_EQ(r.next(f, ifn), LogReadStatus::kBadLine);

@@ -45,6 +45,54 @@ TEST(SignalBits, SignedFieldSignExtends) {
   EXPECT_EQ(d[0], static_cast<std::uint8_t>((32 - 3) << 3));
 }
 
+// Sign bit at the ends of the supported lengths: bit length - 1 for 1 and 64 bits.
+TEST(SignalBits, SignedFieldOfOneAndSixtyFourBits) {
+  const SignalSpec s1{"x", 5, 1, true, true, 1.0, 0.0, -1.0, 0.0, -1, 0};
+  std::uint8_t d[8] = {};
+  ASSERT_EQ(signal_encode_raw(d, s1, -1), CodecStatus::kOk);
+  EXPECT_EQ(d[0], 0x20);
+  std::int64_t raw = 0;
+  ASSERT_EQ(signal_decode_raw(d, s1, raw), CodecStatus::kOk);
+  EXPECT_EQ(raw, -1);
+
+  constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  const SignalSpec s64{"x", 0, 64, true, true, 1.0, 0.0, -9.2e18, 9.2e18, kMin, kMax};
+  for (const std::int64_t v : {kMin, std::int64_t{-5}, std::int64_t{0}, kMax}) {
+    std::uint8_t w[8] = {};
+    ASSERT_EQ(signal_encode_raw(w, s64, v), CodecStatus::kOk) << v;
+    ASSERT_EQ(signal_decode_raw(w, s64, raw), CodecStatus::kOk) << v;
+    EXPECT_EQ(raw, v);
+  }
+}
+
+// A spec whose length is outside 1..64 is a named error on every path, never undefined
+// behaviour: for a signed length-0 field the sign-bit test used to shift a 64-bit word by
+// length - 1 = 2^32 - 1 (clang-analyzer core.UndefinedBinaryOperatorResult; UBSan in host-debug)
+// and then decoded a raw 0 as valid.
+TEST(SignalBits, LengthOutsideOneToSixtyFourIsBadSpec) {
+  EXPECT_STREQ(codec_status_name(CodecStatus::kBadSpec), "bad_spec");
+  for (const unsigned len : {0U, 65U, 255U}) {
+    for (const bool is_signed : {true, false}) {
+      for (const bool intel : {true, false}) {
+        const auto n = static_cast<std::uint8_t>(len);
+        const SignalSpec s{"x", 7, n, intel, is_signed, 1.0, 0.0, -1.0, 1.0, -1, 1};
+        std::uint8_t d[8] = {0xA5, 0x5A, 0xA5, 0x5A, 0xA5, 0x5A, 0xA5, 0x5A};
+        const std::uint8_t before[8] = {0xA5, 0x5A, 0xA5, 0x5A, 0xA5, 0x5A, 0xA5, 0x5A};
+        std::int64_t raw = 42;
+        EXPECT_EQ(signal_decode_raw(d, s, raw), CodecStatus::kBadSpec) << len;
+        EXPECT_EQ(raw, 42) << len;
+        double phys = 42.0;
+        EXPECT_EQ(signal_decode(d, s, phys), CodecStatus::kBadSpec) << len;
+        EXPECT_EQ(phys, 42.0) << len;
+        EXPECT_EQ(signal_encode_raw(d, s, 0), CodecStatus::kBadSpec) << len;
+        EXPECT_EQ(signal_encode(d, s, 0.0), CodecStatus::kBadSpec) << len;
+        EXPECT_EQ(std::memcmp(d, before, sizeof d), 0) << len;
+      }
+    }
+  }
+}
+
 // Every signal of every message: min, max, zero (if in range) and many interior values round-trip
 // within half a quantisation step, without touching other bits.
 TEST(EverySignal, RoundTripWithinHalfStep) {

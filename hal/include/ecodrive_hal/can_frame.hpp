@@ -28,9 +28,13 @@ struct CanFrame {
 /// True if the frame's id, dlc and flags are a well-formed classic CAN data/RTR/error frame.
 constexpr bool can_frame_well_formed(const CanFrame& f) {
   // Error frames carry SocketCAN's 29-bit error class in the id.
-  const bool ext = (f.flags & (kCanFlagExtended | kCanFlagError)) != 0U;
+  const unsigned flags = f.flags;
+  const unsigned ext_bits =
+      static_cast<unsigned>(kCanFlagExtended) | static_cast<unsigned>(kCanFlagError);
+  const unsigned known_bits = ext_bits | static_cast<unsigned>(kCanFlagRtr);
+  const bool ext = (flags & ext_bits) != 0U;
   return f.dlc <= kCanMaxDlc && f.id <= (ext ? kCanMaxExtId : kCanMaxStdId) &&
-         (f.flags & ~(kCanFlagExtended | kCanFlagRtr | kCanFlagError)) == 0U;
+         (flags & ~known_bits) == 0U;
 }
 
 }  // namespace ecodrive::hal

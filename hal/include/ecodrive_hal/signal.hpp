@@ -17,6 +17,7 @@ enum class CodecStatus : std::uint8_t {
   kWrongDlc = 3,    ///< decode: frame length differs from the DBC's
   kWrongId = 4,     ///< decode: frame id (or extended/RTR/error flag) is not this message's
   kBadSlot = 5,     ///< encode: object slot index outside the object list
+  kBadSpec = 6,     ///< encode/decode: the SignalSpec's length is outside 1..64 (bad table entry)
 };
 
 /// Name of a CodecStatus for logs and test messages.
@@ -62,10 +63,12 @@ std::uint64_t signal_get_bits(const std::uint8_t (&data)[kCanMaxDlc], const Sign
 /// Write the low `length` bits of `bits` into the payload field of a signal; other bits untouched.
 void signal_put_bits(std::uint8_t (&data)[kCanMaxDlc], const SignalSpec& s, std::uint64_t bits);
 
-/// Decode the raw integer of a signal (sign-extended), checked against [raw_min, raw_max].
+/// Decode the raw integer of a signal (sign-extended), checked against [raw_min, raw_max];
+/// kBadSpec (raw untouched) when the spec's length is outside 1..64.
 CodecStatus signal_decode_raw(const std::uint8_t (&data)[kCanMaxDlc], const SignalSpec& s,
                               std::int64_t& raw);
-/// Encode a raw integer, checked against [raw_min, raw_max].
+/// Encode a raw integer, checked against [raw_min, raw_max]; kBadSpec (payload untouched) when
+/// the spec's length is outside 1..64.
 CodecStatus signal_encode_raw(std::uint8_t (&data)[kCanMaxDlc], const SignalSpec& s,
                               std::int64_t raw);
 /// Physical value -> raw: round to nearest, reject NaN/inf and values outside the DBC range.

@@ -37,8 +37,8 @@ constexpr int digit(int code, int k) {
 /// True when every step of code is one of the actions in mask (bit a = action a).
 constexpr bool all_in(int code, unsigned mask, unsigned skip_steps) {
   for (int k = 0; k < kHorizon; ++k) {
-    if (((skip_steps >> k) & 1U) != 0U) { continue; }
-    if (((mask >> digit(code, k)) & 1U) == 0U) { return false; }
+    if (((skip_steps >> static_cast<unsigned>(k)) & 1U) != 0U) { continue; }
+    if (((mask >> static_cast<unsigned>(digit(code, k))) & 1U) == 0U) { return false; }
   }
   return true;
 }
@@ -62,8 +62,9 @@ constexpr bool in_group(SetKind kind, int group, int code) {
   }
   if (kind == SetKind::kCutinOwnLane) {  // one SR block of two steps starting at b = 0..3
     for (int b = 0; b + 1 < kHorizon; ++b) {
+      const unsigned ub = static_cast<unsigned>(b);
       if (digit(code, b) == kSR && digit(code, b + 1) == kSR &&
-          all_in(code, kLaneChange, (1U << b) | (1U << (b + 1)))) {
+          all_in(code, kLaneChange, (1U << ub) | (1U << (ub + 1U)))) {
         return true;
       }
     }
