@@ -11,10 +11,6 @@
 namespace ecodrive::hal {
 namespace {
 
-bool is_e2e(const SignalSpec& s) {
-  return std::strcmp(s.name, "E2E_CRC") == 0 || std::strcmp(s.name, "E2E_Counter") == 0;
-}
-
 TEST(SignalBits, IntelLayoutMatchesHandPackedBytes) {
   // 12-bit little-endian field at bit 4: value 0xABC -> byte0 bits 4..7 = 0xC, byte1 = 0xAB.
   const SignalSpec s{"x", 4, 12, true, false, 1.0, 0.0, 0.0, 4095.0, 0, 4095};

@@ -98,10 +98,10 @@ struct Workspace {
   // --- working set W (kept between solves for the warm start) ---
   GramFactor<NMax> factor;                       ///< L D L' = M_W M_W'
   std::array<int, NMax> w_id{};                  ///< constraint id: j < n bound j, n + i row i
-  std::array<std::int8_t, NMax> w_side{};        ///< +1 upper, -1 lower, 0 equality
+  std::array<int, NMax> w_side{};                ///< +1 upper, -1 lower, 0 equality
   int w_size = 0;                                ///< working-set size
   /// 1 if constraint id is in W, 2 if skipped for the current solve (dependent, consistent)
-  std::array<std::int8_t, NMax + MMax> in_w{};
+  std::array<std::uint8_t, NMax + MMax> in_w{};
 
   // --- scratch of qp_solve ---
   Eigen::Matrix<double, NMax, 1> u;         ///< R^{-T} f
@@ -112,7 +112,7 @@ struct Workspace {
   Eigen::Matrix<double, NMax, 1> t1;        ///< scratch (Gram column, forward solve)
   Eigen::Matrix<double, NMax, 1> t2;        ///< scratch (update vector)
   std::array<int, NMax> old_id{};           ///< previous W during the warm-start rebuild
-  std::array<std::int8_t, NMax> old_side{};  ///< previous sides during the rebuild
+  std::array<int, NMax> old_side{};          ///< previous sides during the rebuild
 };
 
 /// Factor H and transform A (call when H, A, n or m change). Clears the working set.

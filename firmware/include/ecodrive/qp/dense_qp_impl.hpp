@@ -125,7 +125,7 @@ void append_row(Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob, int 
   const int s = ws.w_size;
   gram_append(ws.factor, ws.t2, pivot);
   ws.w_id[static_cast<std::size_t>(s)] = k;
-  ws.w_side[static_cast<std::size_t>(s)] = static_cast<std::int8_t>(side);
+  ws.w_side[static_cast<std::size_t>(s)] = side;
   ws.lam(s) = lam_k;
   ws.dW(s) = dual_rhs(ws, prob, k, side);
   ws.in_w[static_cast<std::size_t>(k)] = 1;
@@ -242,7 +242,7 @@ int most_violated(const Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& pr
     }
   }
   for (int i = 0; i < ws.m; ++i) {
-    if (ws.in_w[static_cast<std::size_t>(ws.n + i)] != 0) {
+    if (ws.in_w[static_cast<std::size_t>(ws.n) + static_cast<std::size_t>(i)] != 0) {
       continue;
     }
     int sg = 0;
