@@ -77,3 +77,6 @@ endforeach()
 # Diagnostic: newlib's exp/log/log1p against the host's (tools/target/libm_compare.py).
 ecodrive_ecu_image(ecu_libm_probe SOURCES ${PROJECT_SOURCE_DIR}/tests/target/probe/libm_probe.cpp)
 set_target_properties(ecu_libm_probe PROPERTIES EXCLUDE_FROM_ALL ON)
+
+# Worst-case probe (QP at its iteration cap, game on all-pairs scenes): target/worst_case/.
+add_subdirectory(worst_case)

@@ -9,6 +9,18 @@ set(ECODRIVE_TOOLS_TARGET ${PROJECT_SOURCE_DIR}/tools/target)
 add_test(NAME target_ecu_image
   COMMAND ${ECODRIVE_TOOLS_TARGET}/run_target_checks.sh --build-dir ${ECODRIVE_TARGET_BUILD}
           --replay $<TARGET_FILE:ecu_replay>)
+# SIL-recorded traces (paper runs + randomized suite, tools/target/record_traces) on the image:
+# bit for bit against the host replay, instructions per step/part (report.md, steps.csv,
+# parts.csv in <host build>/target-arm/sil_traces), worst-case probe (QP at its cap, game).
+add_test(NAME target_sil_traces
+  COMMAND ${ECODRIVE_TOOLS_TARGET}/run_sil_trace_checks.sh --build-dir ${ECODRIVE_TARGET_BUILD}
+          --replay $<TARGET_FILE:ecu_replay> --record $<TARGET_FILE:record_traces>)
+set_tests_properties(target_sil_traces PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK ecodrive_target_arm_build LABELS target)
+# The recorder is reproducible (fixed suite seed) and writes traces the ECU step accepts.
+add_test(NAME target_record_traces
+  COMMAND ${ECODRIVE_TOOLS_TARGET}/check_record_traces.sh $<TARGET_FILE:record_traces>
+          $<TARGET_FILE:ecu_replay> ${CMAKE_CURRENT_BINARY_DIR}/record_traces_check)
 # Deliberately broken builds (std::vector, recursion, alloca) must be rejected by those checks.
 add_test(NAME target_negative_checks
   COMMAND ${ECODRIVE_TOOLS_TARGET}/run_negative_checks.sh --build-dir ${ECODRIVE_TARGET_BUILD})

@@ -20,3 +20,6 @@ add_executable(ecu_replay ecu_replay/ecu_replay.cpp ${PROJECT_SOURCE_DIR}/target
 target_include_directories(ecu_replay PRIVATE ${PROJECT_SOURCE_DIR}/target/common ${PROJECT_SOURCE_DIR}/target/include)
 target_link_libraries(ecu_replay PRIVATE ecodrive_firmware_scalar)
 ecodrive_firmware_target(ecu_replay)
+
+# Subfolders with a CMakeLists.txt are further host tools (record_traces: SIL-recorded traces).
+ecodrive_add_child_directories()

@@ -1,0 +1,195 @@
+// Worst-case probe image (not the ECU): instruction counts on qemu of the two parts of the control
+// step whose cost depends on the data, at their constructive bounds (docs/target.md, "Worst case
+// by construction"):
+//   qp.*   one MPC QP solve (mpc_solve: data + qp_solve, what kQpSolve0/1 bracket in the step) of
+//          the condensed eco-driving QP (eqn mpc_discrete) at the full capacity <51, 200> (q = 0:
+//          n = 51, m = 200) and at q = 6 (n = 45, m = 176), on a scene whose cold solve needs more
+//          iterations than the cap (a stopped vehicle just ahead: every safety row and the slack
+//          end up active), run with caps 1 .. the configured MpcParams::max_qp_iterations and
+//          uncapped; plus the warm start from a full working set (rebuild of n rows, then the cap);
+//   game.* solve_game (eqn follower_decision_strategy / leader_decision_strategy) on the all-pairs
+//          scenes (ego alongside in the cut-in's lane, docs/game.md) and a scan of ego offsets and
+//          speeds in that lane.
+// Output: "ecodrive-probe: <key>=<unsigned integer>" lines on the semihosting console, read by
+// tools/target/worst_case_report.py. Exit 0, or ImageExit::kInitFailed if the MPC rejects the
+// paper parameters.
+#include <cstdint>
+
+#include "ecodrive/game/game.hpp"
+#include "ecodrive/mpc.hpp"
+#include "ecodrive/params.hpp"
+#include "ecodrive_target/image.hpp"
+#include "ecodrive_target/profile_target.hpp"
+#include "ecodrive_target/semihosting.hpp"
+#include "ecodrive_target/text.hpp"
+
+namespace ecodrive::target {
+namespace {
+
+MpcController g_mpc{};          // MPC workspace (static: tens of kB)
+game::GameWorkspace g_game{};   // game workspace (static: 67 kB)
+
+constexpr int kUncapped = 10000;  // far above any cold solve of the MPC QP (at most a few hundred)
+
+void print_kv(const char* prefix, const char* key, std::uint64_t value) noexcept {
+  char digits[kU64Digits] = {};
+  sh_write0("ecodrive-probe: ");
+  sh_write0(prefix);
+  sh_write0(key);
+  sh_write0("=");
+  sh_write0(format_u64(digits, value));
+  sh_write0("\n");
+}
+
+std::uint64_t to_u64(int v) noexcept { return (v > 0) ? static_cast<std::uint64_t>(v) : 0U; }
+
+// Hard scene of the QP: ego at v0, a stopped vehicle whose rear is `gap` ahead; past commands pa.
+void hard_scene(double v0, double gap, double pa, const Geometry& g, MpcEgo& ego, MpcTargets& t) noexcept {
+  ego = MpcEgo{};
+  ego.s = 0.0;
+  ego.v = v0;
+  for (double& a : ego.past_accel) { a = pa; }
+  t = MpcTargets{};
+  t.count = 1;
+  t.probability[0] = 1.0;
+  t.enforce_safety[0] = true;
+  predict_constant_speed(t.prediction[0], gap + g.length_m, 0.0, 0.1);
+}
+
+// One mpc_solve with the given cap, cold (working set cleared) or warm; returns instructions.
+std::uint64_t timed_solve(int cap, bool cold, const MpcEgo& ego, const MpcTargets& t, MpcOutput& out) noexcept {
+  g_mpc.settings.max_iterations = cap;
+  if (cold) { qp::qp_reset_working_set(g_mpc.ws); }
+  const std::uint64_t t0 = profile_ticks();
+  mpc_solve(g_mpc, ego, t, out);
+  const std::uint64_t t1 = profile_ticks();
+  return ticks_to_instructions(t1 - t0);
+}
+
+void print_solve(const char* prefix, const char* tag, std::uint64_t instr, const MpcOutput& out) noexcept {
+  char key[48] = {};
+  const char* fields[4] = {".instructions", ".iterations", ".status", ".active"};
+  const std::uint64_t values[4] = {instr, to_u64(out.qp.iterations), static_cast<std::uint64_t>(out.qp.status),
+                                   to_u64(out.qp.active)};
+  for (std::uint32_t f = 0U; f < 4U; ++f) {
+    std::uint32_t n = 0U;
+    for (const char* c = tag; (*c != '\0') && (n < 30U); ++c) { key[n++] = *c; }
+    for (const char* c = fields[f]; (*c != '\0') && (n < 46U); ++c) { key[n++] = *c; }
+    key[n] = '\0';
+    print_kv(prefix, key, values[f]);
+  }
+}
+
+// Cap sweep at delay q on the hard scene, then the warm start from the full working set.
+bool qp_probe(const ModelParams& p, int q, double v0, double gap, double pa, const char* prefix) noexcept {
+  if (!mpc_configure(g_mpc, p.mpc, p.powertrain.saturation, p.geometry, q)) { return false; }
+  MpcEgo ego{};
+  MpcTargets t{};
+  hard_scene(v0, gap, pa, p.geometry, ego, t);
+  MpcOutput out{};
+  const int cap = p.mpc.max_qp_iterations;
+  print_kv(prefix, "n", to_u64(g_mpc.layout.n));
+  print_kv(prefix, "m", to_u64(g_mpc.layout.m));
+  print_kv(prefix, "cap", to_u64(cap));
+  const int sweep[6] = {1, cap / 4, cap / 2, (3 * cap) / 4, cap - 1, cap};
+  const char* tags[6] = {"cap_1", "cap_25pct", "cap_50pct", "cap_75pct", "cap_minus_1", "at_cap"};
+  for (std::uint32_t i = 0U; i < 6U; ++i) {
+    const int c = (sweep[i] < 1) ? 1 : sweep[i];
+    const std::uint64_t instr = timed_solve(c, true, ego, t, out);
+    print_kv(prefix, (i == 5U) ? "at_cap.cap" : "sweep.cap", to_u64(c));
+    print_solve(prefix, tags[i], instr, out);
+  }
+  // Uncapped cold solve: how many iterations the scene really needs (working set ends full).
+  print_solve(prefix, "uncapped", timed_solve(kUncapped, true, ego, t, out), out);
+  // Warm start from that full working set on the free road (no predecessor): the rebuild
+  // refactors every row, then the loop drops them, capped.
+  MpcTargets free_road{};
+  free_road.count = 1;
+  free_road.probability[0] = 1.0;
+  print_solve(prefix, "warm_full_to_free", timed_solve(cap, false, ego, free_road, out), out);
+  // Warm start from the free-road solution back to the hard scene (cold-like, capped).
+  print_solve(prefix, "warm_free_to_hard", timed_solve(cap, false, ego, t, out), out);
+  return true;
+}
+
+// One game solve on `scene`; prints its counts under game.<tag>.* and returns the instructions.
+std::uint64_t game_probe(const ModelParams& p, const game::GameScene& scene, const char* tag) noexcept {
+  game::GameSolution sol{};
+  const std::uint64_t t0 = profile_ticks();
+  const game::GameStatus st = game::solve_game(p.game, p.geometry, scene, g_game, sol);
+  const std::uint64_t t1 = profile_ticks();
+  const std::uint64_t instr = ticks_to_instructions(t1 - t0);
+  char prefix[40] = {};
+  std::uint32_t n = 0U;
+  for (const char* c = "game."; *c != '\0'; ++c) { prefix[n++] = *c; }
+  for (const char* c = tag; (*c != '\0') && (n < 37U); ++c) { prefix[n++] = *c; }
+  prefix[n++] = '.';
+  prefix[n] = '\0';
+  print_kv(prefix, "instructions", instr);
+  print_kv(prefix, "status", static_cast<std::uint64_t>(st));
+  print_kv(prefix, "pair_evaluations", to_u64(sol.pair_evaluations));
+  print_kv(prefix, "leader_pass_evaluations", to_u64(sol.leader_pass_evaluations));
+  print_kv(prefix, "pairs_total", to_u64(sol.pairs_total));
+  return instr;
+}
+
+// The cut-in scene of table tab:scenario with the ego moved: cut-in at s1 = 30 m, 16 m/s in the
+// left lane, vehicle 2 at 100 m in the ego lane, vehicle 3 25 m ahead of the cut-in.
+game::GameScene scene_with_ego(const ModelParams& p, double ego_s, double ego_v, double ego_l) noexcept {
+  const double left = p.game.l_target_m + p.geometry.lane_width_m;
+  game::GameScene s{};
+  s.cutin = VehicleState{30.0, 16.0, left};
+  s.traffic[0] = VehicleState{100.0, 16.0, p.game.l_target_m};
+  s.traffic[1] = VehicleState{30.0 + 25.0 + p.geometry.length_m, 16.0, left};
+  s.n_traffic = 2;
+  s.ego = VehicleState{ego_s, ego_v, ego_l};
+  return s;
+}
+
+}  // namespace
+
+int image_main() noexcept {
+  profile_init();
+  const ModelParams p = paper_fit();
+  print_kv("", "calibration_expected_instructions", 200001U);
+  print_kv("", "calibration_measured_instructions", profile_calibrate(100000U));
+  // QP: full capacity (q = 0) and the paper's delay (q = 6); scenes from a host search of the
+  // largest cold iteration counts (ego speed, gap to a stopped vehicle, past commands).
+  if (!qp_probe(p, 0, 7.5, 0.0, 0.0, "qp.q0.") || !qp_probe(p, 6, 5.0, 10.0, -6.0, "qp.q6.")) {
+    sh_write0("ecodrive-probe: mpc_configure rejected the paper parameters\n");
+    return static_cast<int>(ImageExit::kInitFailed);
+  }
+  // Game: the paper scene at t = 0, the two all-pairs scenes of tests/game and bench/bench_game,
+  // and a scan of the ego in the cut-in's lane (offset -15..15 m, 12..25 m/s).
+  std::uint64_t worst = 0U;
+  const double left = p.game.l_target_m + p.geometry.lane_width_m;
+  worst = game_probe(p, scene_with_ego(p, 0.0, 20.0, p.game.l_target_m), "paper_front_t0");
+  game::GameScene all_pairs{};  // tests/game: ego and cut-in side by side at s = 0 in the cut-in lane
+  all_pairs.ego = VehicleState{0.0, 16.0, left};
+  all_pairs.cutin = VehicleState{0.0, 16.0, left};
+  all_pairs.traffic[0] = VehicleState{100.0, 16.0, p.game.l_target_m};
+  all_pairs.traffic[1] = VehicleState{30.0, 16.0, left};
+  all_pairs.n_traffic = 2;
+  std::uint64_t c = game_probe(p, all_pairs, "test_all_pairs");
+  worst = (c > worst) ? c : worst;
+  c = game_probe(p, scene_with_ego(p, 30.0, 16.0, left), "bench_all_pairs");
+  worst = (c > worst) ? c : worst;
+  const double offsets[7] = {-15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0};
+  const double speeds[3] = {12.0, 20.0, 25.0};
+  char tag[24] = {'s', 'c', 'a', 'n', '_', '0', '0', '\0'};
+  for (std::uint32_t i = 0U; i < 7U; ++i) {
+    for (std::uint32_t j = 0U; j < 3U; ++j) {
+      tag[5] = static_cast<char>('0' + i);
+      tag[6] = static_cast<char>('0' + j);
+      c = game_probe(p, scene_with_ego(p, 30.0 + offsets[i], speeds[j], left), tag);
+      worst = (c > worst) ? c : worst;
+    }
+  }
+  print_kv("", "game.worst.instructions", worst);
+  print_kv("", "budget_ceiling_instructions", kStepInstructionCeiling);
+  print_kv("", "budget_aim_instructions", kStepInstructionAim);
+  print_kv("", "stack_high_water_bytes", stack_high_water_bytes());
+  return static_cast<int>(ImageExit::kOk);
+}
+
+}  // namespace ecodrive::target

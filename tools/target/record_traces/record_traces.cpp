@@ -1,0 +1,260 @@
+// record_traces: input traces for the ECU image, recorded from SIL closed-loop runs
+// (docs/target.md, "SIL-recorded traces").
+//
+//   record_traces <out_dir> [--random N] [--random-steps S] [--suite-seed G]
+//
+// Runs the paper's scenarios and a randomized cut-in suite through the in-process closed loop
+// (sil::run_closed_loop) and writes, per run, one input trace <out_dir>/<name>.in.trace: the
+// 24-byte header (kind 1, kInputFields, config = encode_config(kind, q, preset 0 = paper_fit)) and
+// one encode_input record per control step (RunResult::inputs: what the controller saw). Plus
+// <out_dir>/manifest.csv: one row per trace (group, scenario values, SIL outcome).
+//
+// Runs:
+//   paper  (3) no-cut-in table tab:energy_results_no_cut_in, eco-driving MPC (kEcoBaseline):
+//              iota = 0 (q = 0), iota = 0.6 s considered (q = 6), iota = 0.6 s not considered (q = 0);
+//   paper  (4) cut-in in front (s1(0) = 30 m) / from behind (s1(0) = 0 m), cut-in vehicle leader /
+//              follower, proposed controller (kCutinAware, q = 6), agent seed 1;
+//   random (N, default 100) proposed controller, iota = 0.6 s, q = 6, vehicle 2 at h0(0) in
+//              40..120 m, ego speed 15..25 m/s, s1(0) in -5..40 m, role and agent seed drawn from a
+//              fixed-seed splitmix64 stream (--suite-seed, default 20261213): the same suite on
+//              every machine and standard library.
+// Exit: 0 ok, 2 usage, 3 a run could not be configured, 4 a file could not be written.
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <sys/stat.h>
+
+#include "ecu_step.hpp"
+#include "ecodrive/vehicle.hpp"
+#include "ecodrive_sil/scenario.hpp"
+#include "ecodrive_sil/traffic.hpp"
+#include "ecodrive_target/trace_format.hpp"
+
+namespace {
+
+using namespace ecodrive;
+
+/// One run to record: the scenario, the controller and what the manifest says about it.
+struct Job {
+  std::string name;
+  std::string group;  ///< "paper" or "random"
+  sil::Scenario sc;
+  ControllerConfig cfg;
+  double h0 = 0.0;    ///< h0(0) [m]
+  double s1 = 0.0;    ///< s1(0) [m] (0 when the run has no cut-in vehicle)
+};
+
+/// splitmix64: a fixed, library-independent stream (std::uniform_real_distribution is not).
+struct SplitMix64 {
+  std::uint64_t state;
+  std::uint64_t next() {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31U);
+  }
+  /// Uniform in [lo, hi).
+  double uniform(double lo, double hi) {
+    const double u = static_cast<double>(next() >> 11U) * (1.0 / 9007199254740992.0);  // 2^-53
+    return lo + (hi - lo) * u;
+  }
+};
+
+/// Controller configuration of a run: the scenario's parameters, kind, q.
+ControllerConfig config_for(const sil::Scenario& sc, ControllerKind kind, int q) {
+  ControllerConfig c;
+  c.params = sc.params;
+  c.kind = kind;
+  c.mpc_delay_steps = q;
+  return c;
+}
+
+/// The cut-in scene of table tab:scenario with the given ego gap, ego speed and s1(0).
+sil::Scenario cutin_scene(const ModelParams& params, double h0, double v0, double s1, int role,
+                          std::uint64_t seed, int steps) {
+  sil::Scenario sc;
+  sc.params = params;
+  sc.params.powertrain.delay_s = 0.6;
+  sc.steps = steps;
+  sil::CutinScenarioConfig cfg;
+  cfg.cutin_s0 = s1;
+  cfg.ego_v0 = v0;
+  cfg.ego_headway0 = h0;
+  const game::GameScene scene = sil::cutin_scenario(params.geometry, params.game, cfg);
+  sc.ego0 = scene.ego;
+  sc.traffic.push_back(sil::VehicleInit{2, scene.traffic[0]});
+  sc.traffic.push_back(sil::VehicleInit{3, scene.traffic[1]});
+  sc.with_cutin = true;
+  sc.cutin = sil::VehicleInit{1, scene.cutin};
+  sc.cutin_role = role;
+  sc.seed = seed;
+  return sc;
+}
+
+/// The paper's runs: 3 no-cut-in cases (eco MPC) and cut-in front/behind x leader/follower (proposed).
+std::vector<Job> paper_jobs(const ModelParams& params) {
+  std::vector<Job> jobs;
+  struct NoCutin {
+    const char* name;
+    double delay_s;
+    bool considered;
+  };
+  const NoCutin cases[] = {{"paper_nocutin_iota0", 0.0, true},
+                           {"paper_nocutin_iota06", 0.6, true},
+                           {"paper_nocutin_iota06_notconsidered", 0.6, false}};
+  for (const NoCutin& c : cases) {
+    Job j;
+    j.name = c.name;
+    j.group = "paper";
+    j.sc = sil::no_cutin_scenario(params, c.delay_s);
+    const int q = c.considered ? static_cast<int>(delay_steps(c.delay_s, j.sc.dt_s)) : 0;
+    j.cfg = config_for(j.sc, ControllerKind::kEcoBaseline, q);
+    j.h0 = j.sc.traffic[0].x.s - j.sc.ego0.s - params.geometry.length_m;
+    jobs.push_back(j);
+  }
+  for (const double s1 : {30.0, 0.0}) {
+    for (int role = 0; role < 2; ++role) {
+      Job j;
+      j.sc = sil::paper_cutin_scenario(params, s1, role, 1U);
+      j.name = "paper_" + j.sc.name + (role == 0 ? "_leader" : "_follower");
+      j.group = "paper";
+      const int q = static_cast<int>(delay_steps(j.sc.params.powertrain.delay_s, j.sc.dt_s));
+      j.cfg = config_for(j.sc, ControllerKind::kCutinAware, q);
+      j.h0 = j.sc.traffic[0].x.s - j.sc.ego0.s - params.geometry.length_m;
+      j.s1 = s1;
+      jobs.push_back(j);
+    }
+  }
+  return jobs;
+}
+
+/// The randomized suite: n proposed-controller cut-in runs drawn from the fixed-seed stream.
+std::vector<Job> random_jobs(const ModelParams& params, int n, int steps, std::uint64_t suite_seed) {
+  std::vector<Job> jobs;
+  SplitMix64 rng{suite_seed};
+  for (int i = 0; i < n; ++i) {
+    const double h0 = rng.uniform(40.0, 120.0);
+    const double v0 = rng.uniform(15.0, 25.0);
+    const double s1 = rng.uniform(-5.0, 40.0);
+    const int role = static_cast<int>(rng.next() >> 63U);
+    const std::uint64_t seed = 1U + (rng.next() >> 33U);
+    Job j;
+    char name[32];
+    std::snprintf(name, sizeof(name), "random_%03d", i);
+    j.name = name;
+    j.group = "random";
+    j.sc = cutin_scene(params, h0, v0, s1, role, seed, steps);
+    j.sc.name = j.name;
+    const int q = static_cast<int>(delay_steps(j.sc.params.powertrain.delay_s, j.sc.dt_s));
+    j.cfg = config_for(j.sc, ControllerKind::kCutinAware, q);
+    j.h0 = h0;
+    j.s1 = s1;
+    jobs.push_back(j);
+  }
+  return jobs;
+}
+
+/// Write one input trace: header (kind 1, kInputFields, config) and one record per input.
+bool write_trace(const std::string& path, std::uint32_t config, const std::vector<ControllerInput>& inputs) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) { return false; }
+  std::uint8_t header[target::kTraceHeaderBytes] = {};
+  target::encode_trace_header(
+      target::TraceHeader{target::kTraceVersion, target::TraceKind::kInput, target::kInputFields, config}, header);
+  bool ok = std::fwrite(header, 1U, sizeof(header), f) == sizeof(header);
+  for (const ControllerInput& in : inputs) {
+    double rec[target::kInputFields] = {};
+    target::encode_input(in, rec);
+    ok = ok && (std::fwrite(rec, 1U, sizeof(rec), f) == sizeof(rec));
+  }
+  return (std::fclose(f) == 0) && ok;
+}
+
+/// Print the usage line; exit status 2.
+int usage() {
+  std::fprintf(stderr,
+               "usage: record_traces <out_dir> [--random N] [--random-steps S] [--suite-seed G]\n"
+               "  writes <out_dir>/<run>.in.trace per SIL run and <out_dir>/manifest.csv\n");
+  return 2;
+}
+
+/// Parse a decimal integer in [lo, hi]; false on anything else.
+bool parse_int(const char* s, long lo, long hi, long& v) {
+  char* end = nullptr;
+  errno = 0;
+  v = std::strtol(s, &end, 10);
+  return (errno == 0) && (end != s) && (*end == '\0') && (v >= lo) && (v <= hi);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) { return usage(); }
+  const std::string out_dir = argv[1];
+  long n_random = 100;
+  long steps = 150;
+  std::uint64_t suite_seed = 20261213U;
+  for (int i = 2; i < argc; i += 2) {
+    if (i + 1 >= argc) { return usage(); }
+    long v = 0;
+    if (std::strcmp(argv[i], "--random") == 0 && parse_int(argv[i + 1], 0, 100000, v)) {
+      n_random = v;
+    } else if (std::strcmp(argv[i], "--random-steps") == 0 && parse_int(argv[i + 1], 1, 36000, v)) {
+      steps = v;
+    } else if (std::strcmp(argv[i], "--suite-seed") == 0 && parse_int(argv[i + 1], 0, 0x7fffffffL, v)) {
+      suite_seed = static_cast<std::uint64_t>(v);
+    } else {
+      std::fprintf(stderr, "record_traces: bad argument %s %s\n", argv[i], argv[i + 1]);
+      return usage();
+    }
+  }
+  if (::mkdir(out_dir.c_str(), 0755) != 0 && errno != EEXIST) {
+    std::fprintf(stderr, "record_traces: cannot create %s: %s\n", out_dir.c_str(), std::strerror(errno));
+    return 4;
+  }
+  const ModelParams params = paper_fit();  // preset 0 of the configuration word
+  std::vector<Job> jobs = paper_jobs(params);
+  const std::vector<Job> rnd = random_jobs(params, static_cast<int>(n_random), static_cast<int>(steps), suite_seed);
+  jobs.insert(jobs.end(), rnd.begin(), rnd.end());
+
+  const std::string manifest_path = out_dir + "/manifest.csv";
+  std::FILE* manifest = std::fopen(manifest_path.c_str(), "w");
+  if (manifest == nullptr) {
+    std::fprintf(stderr, "record_traces: cannot write %s\n", manifest_path.c_str());
+    return 4;
+  }
+  std::fprintf(manifest, "name,group,kind,q,config,steps,h0_m,ego_v0_mps,s1_m,role,agent_seed,"
+                         "energy_j_per_kg,min_headway_m,overlap_samples,qp_failures,max_qp_iterations,sigma_steps\n");
+  int written = 0;
+  for (const Job& j : jobs) {
+    sil::RunResult run;
+    std::string error;
+    if (!sil::run_closed_loop(j.sc, j.cfg, run, error)) {
+      std::fprintf(stderr, "record_traces: %s: %s\n", j.name.c_str(), error.c_str());
+      std::fclose(manifest);
+      return 3;
+    }
+    const std::uint32_t config = target::encode_config(j.cfg.kind, j.cfg.mpc_delay_steps, 0U);
+    const std::string path = out_dir + "/" + j.name + ".in.trace";
+    if (!write_trace(path, config, run.inputs)) {
+      std::fprintf(stderr, "record_traces: cannot write %s\n", path.c_str());
+      std::fclose(manifest);
+      return 4;
+    }
+    std::fprintf(manifest, "%s,%s,%d,%d,0x%08x,%zu,%.3f,%.3f,%.3f,%d,%llu,%.4f,%.4f,%d,%d,%d,%d\n", j.name.c_str(),
+                 j.group.c_str(), static_cast<int>(j.cfg.kind), j.cfg.mpc_delay_steps, config, run.inputs.size(),
+                 j.h0, j.sc.ego0.v, j.s1, j.sc.with_cutin ? j.sc.cutin_role : -1,
+                 static_cast<unsigned long long>(j.sc.with_cutin ? j.sc.seed : 0U), run.energy, run.min_headway,
+                 run.overlap_samples, run.qp_failures, run.max_qp_iterations, run.sigma_steps);
+    ++written;
+  }
+  if (std::fclose(manifest) != 0) { return 4; }
+  std::printf("record_traces: %d traces (%zu paper, %ld random x %ld steps) in %s\n", written,
+              jobs.size() - rnd.size(), n_random, steps, out_dir.c_str());
+  return 0;
+}
