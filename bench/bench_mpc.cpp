@@ -39,6 +39,15 @@ Recorded record(const ecodrive::sil::Scenario& sc, ecodrive::ControllerKind kind
   return r;
 }
 
+// Median, 99th percentile and worst of the per-step times [us]. On a shared machine the worst
+// includes preemptions of the benchmark process; the 99th percentile is the robust figure.
+void report_times(benchmark::State& state, std::vector<double>& us) {
+  std::sort(us.begin(), us.end());
+  state.counters["median_us"] = us[us.size() / 2];
+  state.counters["p99_us"] = us[(us.size() * 99) / 100];
+  state.counters["worst_us"] = us.back();
+}
+
 // Time every step of a recorded run, cycling through it (re-initialised at each restart, so
 // the warm-start history is the run's own); `per_step` sees the controller after each step.
 template <typename PerStep>
@@ -62,9 +71,7 @@ void time_steps(benchmark::State& state, const Recorded& rec, PerStep per_step) 
     max_iter = std::max({max_iter, out.qp_nocutin.iterations, out.qp_cutin.iterations});
     per_step(*ctrl, out);
   }
-  std::sort(us.begin(), us.end());
-  state.counters["median_us"] = us[us.size() / 2];
-  state.counters["worst_us"] = us.back();
+  report_times(state, us);
   state.counters["max_iter"] = max_iter;
   state.counters["n"] = ctrl->mpc.layout.n;
   state.counters["m"] = ctrl->mpc.layout.m;
@@ -110,9 +117,7 @@ void BM_QpAlone(benchmark::State& state) {
     us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     max_iter = std::max(max_iter, r.iterations);
   }
-  std::sort(us.begin(), us.end());
-  state.counters["median_us"] = us[us.size() / 2];
-  state.counters["worst_us"] = us.back();
+  report_times(state, us);
   state.counters["max_iter"] = max_iter;
   state.counters["n"] = qps.front()->n;
   state.counters["m"] = qps.front()->m;
