@@ -432,9 +432,10 @@ Result qp_solve(Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob, cons
   int it = 0;
   Status status = Status::kIterationLimit;
   bool primal_current = false;
-  // Every pass either ends the solve, changes the working set (++it, capped by cap) or skips a
-  // constraint for the rest of the solve (at most n + m times).
-  const std::int64_t max_pass = static_cast<std::int64_t>(cap) + 2 + n + m;
+  // Every pass either ends the solve, changes the working set or skips a dependent, consistent
+  // constraint for the rest of the solve; each change and each skip counts as an iteration, so
+  // at most cap + 1 passes run and the cap bounds the solve's work by construction.
+  const std::int64_t max_pass = static_cast<std::int64_t>(cap) + 1;
   for (std::int64_t pass = 0; pass < max_pass; ++pass) {
     primal_current = false;
     const int sz = ws.w_size;
@@ -506,6 +507,9 @@ Result qp_solve(Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob, cons
     bool skipped = false;
     for (int tries = 0; tries <= cap; ++tries) {
       double pivot = 0.0;
+      if (it >= cap) {
+        break;
+      }
       if (detail::try_factor_row(ws, k, s.pivot_tol, pivot)) {
         detail::append_row(ws, prob, k, side, pivot, lam_k);
         ++it;
@@ -567,6 +571,7 @@ Result qp_solve(Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob, cons
         if (-gap <= s.primal_tol * gap_scale) {
           ws.in_w[static_cast<std::size_t>(k)] = 2;  // skipped until the end of this solve
           skipped = true;
+          ++it;
           break;
         }
         status = Status::kInfeasible;
