@@ -10,6 +10,7 @@ namespace ecodrive::game {
 namespace {
 
 constexpr double kBig = 1.0e300;
+constexpr unsigned kLast = static_cast<unsigned>(kHorizon - 1);  // index of the last step
 
 bool finite(double x) { return std::isfinite(x); }
 
@@ -47,13 +48,9 @@ struct Context {
   VehicleState traffic0[kMaxTraffic];           // vehicles 2, 3 now
   int n_traffic;
   int sub;                                      // collision_substeps
-};
-
-/// One sequence seen step by step: state before and after step k and the step's input.
-struct SeqView {
-  const VehicleState* x[kHorizon];
-  const VehicleState* prev[kHorizon];
-  const VehicleInput* u[kHorizon];
+  double L;                                     // L_veh
+  double W;                                     // W_veh
+  double tau;                                   // tau_desired
 };
 
 void make_context(Context& c, const GameParams& p, const Geometry& g, const GameScene& sc) {
@@ -78,6 +75,9 @@ void make_context(Context& c, const GameParams& p, const Geometry& g, const Game
   }
   c.n_traffic = sc.n_traffic;
   c.sub = p.collision_substeps;
+  c.L = g.length_m;
+  c.W = g.width_m;
+  c.tau = p.tau_desired_s;
   for (int i = 0; i < sc.n_traffic; ++i) { c.traffic0[i] = sc.traffic[i]; }
   for (int k = 0; k < kHorizon; ++k) {
     for (int i = 0; i < sc.n_traffic; ++i) {
@@ -151,81 +151,194 @@ void rollout(const Context& c, const Table& t, const VehicleState& x0, PlayerNod
   }
 }
 
+/// Widen bound b by state x.
+void include(EgoBound& b, const VehicleState& x) {
+  if (x.s < b.s_lo) { b.s_lo = x.s; }
+  if (x.s > b.s_hi) { b.s_hi = x.s; }
+  if (x.l < b.l_lo_w) { b.l_lo_w = x.l; }
+  if (x.l > b.l_hi_w) { b.l_hi_w = x.l; }
+  if (x.v > b.v_tau) { b.v_tau = x.v; }
+}
+
+/// Widen bound b by bound o (both untransformed: min/max s, l, max v).
+void include(EgoBound& b, const EgoBound& o) {
+  if (o.s_lo < b.s_lo) { b.s_lo = o.s_lo; }
+  if (o.s_hi > b.s_hi) { b.s_hi = o.s_hi; }
+  if (o.l_lo_w < b.l_lo_w) { b.l_lo_w = o.l_lo_w; }
+  if (o.l_hi_w > b.l_hi_w) { b.l_hi_w = o.l_hi_w; }
+  if (o.v_tau > b.v_tau) { b.v_tau = o.v_tau; }
+}
+
 /// Subtree bounds of the inner ego nodes: for every inner node and step, the range of s and l
-/// and the largest v over the sequences through the node.
-void ego_bounds(GameWorkspace& ws, bool with_prev) {
-  for (int n = 0; n < kEgoInnerNodes; ++n) {
+/// and the largest v over the sequences through the node, in the form first_interaction compares.
+/// Children first (reverse preorder): at steps before the node's depth all its sequences share
+/// one state, later steps are the union of the children's bounds. With sub-step collision
+/// checks the whole step counts: the state before it is included too (s and l are monotone
+/// within a step since v >= v_min >= 0 there).
+void ego_bounds(const Context& c, GameWorkspace& ws) {
+  const bool with_prev = c.sub > 1;
+  for (int n = kEgoNodes - 1; n >= 0; --n) {
+    const int d = kEgoTable.depth[n];
+    if (d >= kHorizon) { continue; }
+    EgoBound* bn = ws.bound[kEgoTable.inner[n]];
+    const int q = kEgoTable.first_seq[n];  // one sequence through n
     for (int k = 0; k < kHorizon; ++k) {
-      ws.s_lo[n][k] = kBig;
-      ws.s_hi[n][k] = -kBig;
-      ws.l_lo[n][k] = kBig;
-      ws.l_hi[n][k] = -kBig;
-      ws.v_hi[n][k] = -kBig;
-    }
-  }
-  for (int i = 0; i < kEgoSequences; ++i) {
-    for (int j = -1; j < kHorizon - 1; ++j) {  // the root and the inner nodes on the path
-      const int n = kEgoTable.inner[(j < 0) ? 0 : kEgoTable.path[i][j]];
-      for (int k = 0; k < kHorizon; ++k) {
-        // With sub-step collision checks the whole step counts: include the state before it
-        // (s and l are monotone within a step since v >= v_min >= 0 there).
-        for (int side = (with_prev ? 0 : 1); side < 2; ++side) {
-          const int nd = (side == 1) ? kEgoTable.path[i][k] : ((k == 0) ? 0 : kEgoTable.path[i][k - 1]);
-          const VehicleState& x = ws.ego.x[nd];
-          if (x.s < ws.s_lo[n][k]) { ws.s_lo[n][k] = x.s; }
-          if (x.s > ws.s_hi[n][k]) { ws.s_hi[n][k] = x.s; }
-          if (x.l < ws.l_lo[n][k]) { ws.l_lo[n][k] = x.l; }
-          if (x.l > ws.l_hi[n][k]) { ws.l_hi[n][k] = x.l; }
-          if (x.v > ws.v_hi[n][k]) { ws.v_hi[n][k] = x.v; }
+      EgoBound b{kBig, -kBig, kBig, -kBig, -kBig};
+      if (k < d) {
+        include(b, ws.ego.x[kEgoTable.path[q][k]]);
+        if (with_prev) { include(b, ws.ego.x[(k == 0) ? 0 : kEgoTable.path[q][k - 1]]); }
+      } else {
+        int ch = n + 1;
+        while (ch < kEgoTable.skip[n]) {  // children of n; each iteration advances ch
+          if (kEgoTable.depth[ch] == kHorizon) {  // a leaf: k == d == N - 1
+            include(b, ws.ego.x[ch]);
+            if (with_prev) { include(b, ws.ego.x[n]); }
+          } else {
+            include(b, ws.bound[kEgoTable.inner[ch]][k]);
+          }
+          ch = kEgoTable.skip[ch];
         }
       }
+      bn[k] = b;
+    }
+  }
+  for (int n = 0; n < kEgoInnerNodes; ++n) {
+    for (int k = 0; k < kHorizon; ++k) {
+      EgoBound& b = ws.bound[n][k];
+      b.l_lo_w -= c.W;
+      b.l_hi_w += c.W;
+      b.v_tau = ((b.v_tau > 0.0) ? b.v_tau : 0.0) * c.tau;
     }
   }
 }
 
-/// Pruning rule: can the cut-in sequence (states xc[k]) have a non-zero pairwise term with any
-/// ego sequence through the inner node of inner index n? Needs, at one step, |dl| <= W_veh and
-/// -L - v_e tau <= s_e - s_c <= L + v_c tau (closed, hence conservative).
-bool may_interact(const Context& c, const GameWorkspace& ws, const SeqView& sc, int n) {
-  const double L = c.g->length_m;
-  const double W = c.g->width_m;
-  const double tau = c.p->tau_desired_s;
+/// One cut-in sequence's side of the pruning test, per step: l range and the s window
+/// [s_lo - L_veh, s_hi + L_veh + max(v, 0) tau_desired] (the step's whole range with substeps).
+struct RowBound {
+  double l_lo[kHorizon];
+  double l_hi[kHorizon];
+  double s_lo_l[kHorizon];  // s_lo - L
+  double s_hi_w[kHorizon];  // s_hi + L + max(v, 0) tau
+};
+
+/// The row bound of cut-in sequence ci.
+template <class Table>
+void row_bound(const Context& c, const GameWorkspace& ws, const Table& ct, int ci, RowBound& r) {
   for (int k = 0; k < kHorizon; ++k) {
-    const VehicleState& x = *sc.x[k];
+    const int nd = ct.path[ci][k];
+    const VehicleState& x = ws.cut.x[nd];
     double s_lo = x.s;
     double s_hi = s_lo;
     double l_lo = x.l;
     double l_hi = l_lo;
     if (c.sub > 1) {  // the whole step, as in ego_bounds
-      const VehicleState& xp = *sc.prev[k];
+      const VehicleState& xp = ws.cut.x[ct.parent[nd]];
       s_lo = (xp.s < s_lo) ? xp.s : s_lo;
       s_hi = (xp.s > s_hi) ? xp.s : s_hi;
       l_lo = (xp.l < l_lo) ? xp.l : l_lo;
       l_hi = (xp.l > l_hi) ? xp.l : l_hi;
     }
-    const bool lat = l_hi >= ws.l_lo[n][k] - W && l_lo <= ws.l_hi[n][k] + W;
-    const double ve = (ws.v_hi[n][k] > 0.0) ? ws.v_hi[n][k] : 0.0;
     const double vc = (x.v > 0.0) ? x.v : 0.0;
-    const bool lon = ws.s_hi[n][k] >= s_lo - L - ve * tau && ws.s_lo[n][k] <= s_hi + L + vc * tau;
-    if (lat && lon) { return true; }
+    r.l_lo[k] = l_lo;
+    r.l_hi[k] = l_hi;
+    r.s_lo_l[k] = s_lo - c.L;
+    r.s_hi_w[k] = s_hi + c.L + vc * c.tau;
   }
-  return false;
 }
 
-/// Pairwise terms of one pair as a bit mask (layout: kPair*Shift).
-std::uint16_t eval_pair(const Context& c, const SeqView& a, const SeqView& e) {
-  unsigned m = 0U;
-  for (int k = 0; k < kHorizon; ++k) {
-    const unsigned b = 1U << static_cast<unsigned>(k);
-    const VehicleState& xc = *a.x[k];
-    const VehicleState& xe = *e.x[k];
-    bool coll = overlap(*c.g, xc, xe);
-    if (!coll && c.sub > 1) { coll = overlap_within(c, *a.prev[k], *a.u[k], *e.prev[k], *e.u[k]); }
-    if (coll) { m |= b << kPairCollShift; }
-    if (too_close(*c.p, *c.g, xe, xc)) { m |= b << kPairEgoHeadShift; }
-    if (too_close(*c.p, *c.g, xc, xe)) { m |= b << kPairCutHeadShift; }
+/// Pruning rule: first step k >= k0 at which the cut-in sequence of row bound r may have a
+/// non-zero pairwise term with some ego sequence through the inner node of inner index n, or
+/// kHorizon if none. Needs |dl| <= W_veh and -L - v_e tau <= s_e - s_c <= L + v_c tau at step k
+/// (closed, hence conservative).
+inline int first_interaction(const GameWorkspace& ws, const RowBound& r, int n, int k0) {
+  const EgoBound* b = ws.bound[n];
+  for (int k = k0; k < kHorizon; ++k) {
+    if (r.l_hi[k] >= b[k].l_lo_w && r.l_lo[k] <= b[k].l_hi_w &&  // lateral
+        b[k].s_hi >= r.s_lo_l[k] - b[k].v_tau && b[k].s_lo <= r.s_hi_w[k]) {  // longitudinal
+      return k;
+    }
   }
-  return static_cast<std::uint16_t>(m);
+  return kHorizon;
+}
+
+/// Pairwise bits at the end of step k of a cut-in state xc and an ego state xe (layout
+/// kPair*Shift), the same tests as overlap() and too_close(): all three need |dl| <= W_veh; with
+/// ds = s_c - s_e the ego's headway ds - L_veh is >= 0 exactly when ds >= L_veh, the cut-in's
+/// when -ds >= L_veh, and the box overlap needs neither, so at most one bit is set.
+/// vc_tau = v_c tau_desired of xc.
+inline unsigned end_bits(const Context& c, const VehicleState& xc, double vc_tau, const VehicleState& xe,
+                         unsigned k) {
+  const double dl = absd(xc.l - xe.l);
+  if (!(dl <= c.W)) { return 0U; }
+  const double ds = xc.s - xe.s;
+  if (ds >= c.L) {  // cut-in ahead: the ego's headway
+    return ((ds - c.L) < xe.v * c.tau) ? (1U << (k + kPairEgoHeadShift)) : 0U;
+  }
+  const double nds = xe.s - xc.s;
+  if (nds >= c.L) {  // ego ahead: the cut-in's headway
+    return ((nds - c.L) < vc_tau) ? (1U << (k + kPairCutHeadShift)) : 0U;
+  }
+  return (dl < c.W) ? (1U << (k + kPairCollShift)) : 0U;  // |ds| < L_veh
+}
+
+/// Pairwise bits of step k (the step into cut-in node cn and ego node en, both of depth k + 1):
+/// end_bits, and with substeps the box overlap at the inner instants of the step.
+template <class Table>
+unsigned step_bits(const Context& c, const GameWorkspace& ws, const Table& ct, int cn, int en, unsigned k) {
+  const VehicleState& xc = ws.cut.x[cn];
+  unsigned m = end_bits(c, xc, xc.v * c.tau, ws.ego.x[en], k);
+  const unsigned cb = 1U << (k + kPairCollShift);
+  if ((m & cb) == 0U && c.sub > 1 &&
+      overlap_within(c, ws.cut.x[ct.parent[cn]], ws.cut.u[cn], ws.ego.x[kEgoTable.parent[en]], ws.ego.u[en])) {
+    m |= cb;
+  }
+  return m;
+}
+
+/// Fill the prefix-pair masks of the active cut-in nodes depth by depth:
+/// mask(cut-in node, ego node) = mask(parent pair) | bits of the nodes' step (one step each).
+template <class Table>
+void fill_prefix_masks(const Context& c, GameWorkspace& ws, const Table& ct) {
+  for (int d = 1; d < kHorizon; ++d) {
+    const int ne = kEgoTable.level_count[d];
+    const int ne_par = kEgoTable.level_count[d - 1];
+    const int e_begin = kEgoTable.level_begin[d];
+    const unsigned k = static_cast<unsigned>(d - 1);
+    for (int i = ct.level_begin[d]; i < ct.level_begin[d + 1]; ++i) {
+      const int cn = ct.by_level[i];
+      if (ws.node_active[cn] == 0U) { continue; }
+      std::uint16_t* row = &ws.prefix_mask[prefix_mask_offset(ct, d) + static_cast<int>(ct.level[cn]) * ne];
+      const std::uint16_t* prow =
+          (d == 1) ? nullptr
+                   : &ws.prefix_mask[prefix_mask_offset(ct, d - 1) + static_cast<int>(ct.level[ct.parent[cn]]) * ne_par];
+      const VehicleState xc = ws.cut.x[cn];
+      const double vc_tau = xc.v * c.tau;
+      for (int j = 0; j < ne; ++j) {
+        const int en = kEgoTable.by_level[e_begin + j];
+        const unsigned base = (prow == nullptr) ? 0U : prow[kEgoTable.level[kEgoTable.parent[en]]];
+        const unsigned bits = (c.sub > 1) ? step_bits(c, ws, ct, cn, en, k) : end_bits(c, xc, vc_tau, ws.ego.x[en], k);
+        row[j] = static_cast<std::uint16_t>(base | bits);
+      }
+    }
+  }
+}
+
+/// Depth N-1 prefix-pair masks of cut-in sequence ci against the ego nodes of depth N-1
+/// (indexed by kEgoTable.level).
+template <class Table>
+const std::uint16_t* prefix_row(const GameWorkspace& ws, const Table& ct, int ci) {
+  constexpr int d = kHorizon - 1;
+  return &ws.prefix_mask[prefix_mask_offset(ct, d) +
+                         static_cast<int>(ct.level[ct.path[ci][d - 1]]) * kEgoTable.level_count[d]];
+}
+
+/// Pairwise terms of the leaf pair (cut-in sequence ci with prefix row m4row, ego sequence e)
+/// as a bit mask (layout kPair*Shift): the depth N-1 parent pair's mask | the last step's bits.
+template <class Table>
+unsigned pair_mask(const Context& c, const GameWorkspace& ws, const Table& ct, const std::uint16_t* m4row,
+                   int ci, int e) {
+  const unsigned m4 = m4row[kEgoTable.level[kEgoTable.path[e][kHorizon - 2]]];
+  return m4 | step_bits(c, ws, ct, ct.path[ci][kHorizon - 1], kEgoTable.path[e][kHorizon - 1], kLast);
 }
 
 /// Pairwise reward correction of a player: collision and headway steps not already penalised by
@@ -236,25 +349,71 @@ double pair_value(const Context& c, unsigned coll, unsigned head, unsigned tcoll
 
 double rel_tol(double q, double rel) { return rel * absd(q); }
 
-/// Step-by-step view of cut-in sequence ci.
-template <class Table>
-void cut_view(const GameWorkspace& ws, const Table& ct, int ci, SeqView& v) {
-  for (int k = 0; k < kHorizon; ++k) {
-    const int n = ct.path[ci][k];
-    v.x[k] = &ws.cut.x[n];
-    v.prev[k] = &ws.cut.x[ct.parent[n]];
-    v.u[k] = &ws.cut.u[n];
+/// Pass 1 (pruned): for every active cut-in row, walk the ego trie in preorder, skip subtrees
+/// that cannot interact, and evaluate the leaves of every remaining depth N-1 node directly (the
+/// bound test costs as much as the pair itself), one step each on top of the parent pair's
+/// mask. Fills both follower min-terms; returns the number of leaf pairs evaluated.
+template <bool kSubsteps, class Table>
+int pass1(const Context& c, GameWorkspace& ws, const Table& ct) {
+  for (int e = 0; e < kEgoSequences; ++e) { ws.min_pair_ego[e] = 0.0; }
+  int evaluations = 0;
+  for (int ci = 0; ci < Table::kSequences; ++ci) {
+    ws.min_pair_cut[ci] = 0.0;
+    if (ws.row_active[ci] == 0U) { continue; }
+    RowBound rb{};
+    row_bound(c, ws, ct, ci, rb);
+    const std::uint16_t* m4row = prefix_row(ws, ct, ci);
+    const int cleaf = ct.path[ci][kHorizon - 1];
+    const VehicleState xc = ws.cut.x[cleaf];
+    const double vc_tau = xc.v * c.tau;
+    const unsigned ctc = ws.cut.traffic_coll[cleaf];
+    const unsigned cth = ws.cut.traffic_head[cleaf];
+    double min_c = 0.0;
+    unsigned last = 0U;  // previous non-zero mask: the cut-in's term of a repeat cannot lower min_c
+    // Preorder walk over the inner nodes, each iteration advances n. At the steps k < d of a
+    // node of depth d all its sequences share one state, so the bounds there are the same for
+    // every node of its subtree (and for k < d-1 the same as its parent's): if the test passes
+    // at such a step, every node of the subtree passes (open_end); otherwise a child need only
+    // test steps k >= d. Same decisions as testing every node on all N steps.
+    int n = 1;
+    int open_end = 0;  // nodes below open_end pass without a test
+    while (n < kEgoNodes) {
+      const int d = kEgoTable.depth[n];
+      if (n >= open_end) {
+        const int kp = first_interaction(ws, rb, kEgoTable.inner[n], d - 1);
+        if (kp >= kHorizon) {
+          n = kEgoTable.skip[n];
+          continue;
+        }
+        if (kp < d) { open_end = kEgoTable.skip[n]; }
+      }
+      if (d < kHorizon - 1) {
+        ++n;
+        continue;
+      }
+      const unsigned m4 = m4row[kEgoTable.level[n]];
+      const int end = kEgoTable.skip[n];
+      for (int leaf = n + 1; leaf < end; ++leaf) {
+        const unsigned m = m4 | (kSubsteps ? step_bits(c, ws, ct, cleaf, leaf, kLast)
+                                           : end_bits(c, xc, vc_tau, ws.ego.x[leaf], kLast));
+        if (m != 0U) {
+          const unsigned coll = (m >> kPairCollShift) & 31U;
+          if (m != last) {
+            const double vc = pair_value(c, coll, (m >> kPairCutHeadShift) & 31U, ctc, cth);
+            if (vc < min_c) { min_c = vc; }
+            last = m;
+          }
+          const int e = kEgoTable.first_seq[leaf];
+          const double ve = ws.pair_term[m & ws.ego_keep[leaf]];  // = pair_value of the ego
+          if (ve < ws.min_pair_ego[e]) { ws.min_pair_ego[e] = ve; }
+        }
+      }
+      evaluations += end - n - 1;
+      n = end;
+    }
+    ws.min_pair_cut[ci] = min_c;
   }
-}
-
-/// Step-by-step view of ego sequence e.
-void ego_view(const GameWorkspace& ws, int e, SeqView& v) {
-  for (int k = 0; k < kHorizon; ++k) {
-    const int n = kEgoTable.path[e][k];
-    v.x[k] = &ws.ego.x[n];
-    v.prev[k] = &ws.ego.x[kEgoTable.parent[n]];
-    v.u[k] = &ws.ego.u[n];
-  }
+  return evaluations;
 }
 
 template <class Table>
@@ -265,46 +424,28 @@ void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWork
   const GameParams& p = *c.p;
   rollout(c, ct, sc.cutin, ws.cut);
   rollout(c, kEgoTable, sc.ego, ws.ego);
-  ego_bounds(ws, c.sub > 1);
+  ego_bounds(c, ws);
+  for (unsigned i = 0U; i < 1024U; ++i) { ws.pair_term[i] = c.coll_value[i & 31U] + c.head_value[i >> 5U]; }
+  for (int n = 0; n < kEgoNodes; ++n) {
+    const unsigned keep = (~static_cast<unsigned>(ws.ego.traffic_coll[n]) & 31U) |
+                          ((~static_cast<unsigned>(ws.ego.traffic_head[n]) & 31U) << kPairEgoHeadShift);
+    ws.ego_keep[n] = static_cast<std::uint16_t>(keep);
+  }
+  // Rows that may interact with some ego sequence at all (root bounds), their cut-in nodes, and
+  // the prefix-pair masks of those nodes.
+  for (int n = 0; n < Table::kNodes; ++n) { ws.node_active[n] = 0U; }
+  for (int ci = 0; ci < kNc; ++ci) {
+    RowBound rb{};
+    row_bound(c, ws, ct, ci, rb);
+    ws.row_active[ci] = (first_interaction(ws, rb, 0, 0) < kHorizon) ? 1U : 0U;
+    if (ws.row_active[ci] != 0U) {
+      for (int k = 0; k < kHorizon; ++k) { ws.node_active[ct.path[ci][k]] = 1U; }
+    }
+  }
+  fill_prefix_masks(c, ws, ct);
 
   // Pass 1 (pruned): the follower min-terms of both games.
-  for (int e = 0; e < kNe; ++e) { ws.min_pair_ego[e] = 0.0; }
-  int evaluations = 0;
-  for (int ci = 0; ci < kNc; ++ci) {
-    SeqView xc{};
-    cut_view(ws, ct, ci, xc);
-    const int cleaf = ct.path[ci][kHorizon - 1];
-    const unsigned ctc = ws.cut.traffic_coll[cleaf];
-    const unsigned cth = ws.cut.traffic_head[cleaf];
-    ws.row_active[ci] = may_interact(c, ws, xc, 0) ? 1U : 0U;
-    double min_c = 0.0;
-    int n = (ws.row_active[ci] != 0U) ? 1 : kEgoNodes;
-    while (n < kEgoNodes) {  // preorder walk: each iteration advances n, so < kEgoNodes steps
-      // Leaves are evaluated directly (the bound test costs as much as the pair itself).
-      if (kEgoTable.depth[n] < kHorizon && !may_interact(c, ws, xc, kEgoTable.inner[n])) {
-        n = kEgoTable.skip[n];
-        continue;
-      }
-      if (kEgoTable.depth[n] == kHorizon) {
-        const int e = kEgoTable.first_seq[n];
-        SeqView xe{};
-        ego_view(ws, e, xe);
-        const unsigned m = eval_pair(c, xc, xe);
-        ++evaluations;
-        if (m != 0U) {
-          const unsigned coll = (m >> kPairCollShift) & 31U;
-          const int eleaf = kEgoTable.path[e][kHorizon - 1];
-          const double vc = pair_value(c, coll, (m >> kPairCutHeadShift) & 31U, ctc, cth);
-          const double ve = pair_value(c, coll, (m >> kPairEgoHeadShift) & 31U,
-                                       ws.ego.traffic_coll[eleaf], ws.ego.traffic_head[eleaf]);
-          if (vc < min_c) { min_c = vc; }
-          if (ve < ws.min_pair_ego[e]) { ws.min_pair_ego[e] = ve; }
-        }
-      }
-      ++n;
-    }
-    ws.min_pair_cut[ci] = min_c;
-  }
+  int evaluations = (c.sub > 1) ? pass1<true>(c, ws, ct) : pass1<false>(c, ws, ct);
   sol.pairs_total = kNc * kNe;
   const int screened = evaluations;
 
@@ -325,19 +466,17 @@ void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWork
     sol.ego_value[lead] = ws.q_ego[ws.set_list[0]];
     sol.follower_set_size[lead] = ns;
     // Pass 2: Q_l(c) = P_c + min_{e in U_f*} pair_c (eqn leader_decision_strategy); first max
-    // wins. Pairs are re-evaluated (no pair table); rows that interact with nothing are skipped.
+    // wins. Pair masks come from the stored prefix-pair masks plus the last step (no pair
+    // table); rows that interact with nothing are skipped.
     int best = 0;
     double best_q = -kBig;
     for (int ci = 0; ci < kNc; ++ci) {
       const int cleaf = ct.path[ci][kHorizon - 1];
       double mn = 0.0;
       if (ws.row_active[ci] != 0U) {
-        SeqView xc{};
-        cut_view(ws, ct, ci, xc);
+        const std::uint16_t* m4row = prefix_row(ws, ct, ci);
         for (int j = 0; j < ns; ++j) {
-          SeqView xe{};
-          ego_view(ws, ws.set_list[j], xe);
-          const unsigned m = eval_pair(c, xc, xe);
+          const unsigned m = pair_mask(c, ws, ct, m4row, ci, ws.set_list[j]);
           ++evaluations;
           const double v = pair_value(c, (m >> kPairCollShift) & 31U, (m >> kPairCutHeadShift) & 31U,
                                       ws.cut.traffic_coll[cleaf], ws.cut.traffic_head[cleaf]);
@@ -374,17 +513,28 @@ void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWork
     for (int j = 0; j < ns; ++j) {
       const int ci = ws.set_list[j];
       if (ws.row_active[ci] == 0U) { continue; }
-      SeqView xc{};
-      cut_view(ws, ct, ci, xc);
-      for (int e = 0; e < kNe; ++e) {
-        SeqView xe{};
-        ego_view(ws, e, xe);
-        const unsigned m = eval_pair(c, xc, xe);
-        ++evaluations;
-        const int eleaf = kEgoTable.path[e][kHorizon - 1];
-        const double v = pair_value(c, (m >> kPairCollShift) & 31U, (m >> kPairEgoHeadShift) & 31U,
-                                    ws.ego.traffic_coll[eleaf], ws.ego.traffic_head[eleaf]);
-        if (v < ws.q_ego[e]) { ws.q_ego[e] = v; }
+      const std::uint16_t* m4row = prefix_row(ws, ct, ci);
+      const int cleaf = ct.path[ci][kHorizon - 1];
+      const VehicleState xcl = ws.cut.x[cleaf];
+      const double xcl_tau = xcl.v * c.tau;
+      // Ego leaves in preorder, grouped under their depth N-1 parents.
+      int n = 1;
+      while (n < kEgoNodes) {  // each iteration advances n
+        if (kEgoTable.depth[n] != kHorizon - 1) {
+          ++n;
+          continue;
+        }
+        const unsigned m4 = m4row[kEgoTable.level[n]];
+        const int end = kEgoTable.skip[n];
+        for (int leaf = n + 1; leaf < end; ++leaf) {
+          const unsigned m = m4 | ((c.sub > 1) ? step_bits(c, ws, ct, cleaf, leaf, kLast)
+                                               : end_bits(c, xcl, xcl_tau, ws.ego.x[leaf], kLast));
+          ++evaluations;
+          const int e = kEgoTable.first_seq[leaf];
+          const double v = ws.pair_term[m & ws.ego_keep[leaf]];
+          if (v < ws.q_ego[e]) { ws.q_ego[e] = v; }
+        }
+        n = end;
       }
     }
     int best = 0;

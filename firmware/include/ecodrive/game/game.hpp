@@ -77,16 +77,34 @@ struct PlayerNodes {
   std::uint8_t traffic_head[NNodes];  ///< bit k: r2 = -1 against vehicle 2 or 3 after step k
 };
 
-/// Caller-owned workspace of solve_game (about 67 kB: keep it static, not on the stack).
+/// Pruning bounds of one inner ego node at one step over the sequences through it, stored in
+/// the form the pruning test compares against: min/max s, min l - W_veh, max l + W_veh,
+/// max(v, 0) tau_desired.
+struct EgoBound {
+  double s_lo;    ///< min s
+  double s_hi;    ///< max s
+  double l_lo_w;  ///< min l - W_veh
+  double l_hi_w;  ///< max l + W_veh
+  double v_tau;   ///< max(max v, 0) tau_desired
+};
+
+/// Caller-owned workspace of solve_game (117,528 B on x86-64: keep it static, not on the stack).
 struct GameWorkspace {
   PlayerNodes<kMaxCutinNodes> cut;        ///< cut-in trie (own-lane or between-lanes set)
   PlayerNodes<kEgoNodes> ego;             ///< ego trie
-  /// Subtree bounds of the inner ego nodes, per step: min/max s, min/max l, max v.
-  double s_lo[kEgoInnerNodes][kHorizon];
-  double s_hi[kEgoInnerNodes][kHorizon];  ///< max s
-  double l_lo[kEgoInnerNodes][kHorizon];  ///< min l
-  double l_hi[kEgoInnerNodes][kHorizon];  ///< max l
-  double v_hi[kEgoInnerNodes][kHorizon];  ///< max v
+  EgoBound bound[kEgoInnerNodes][kHorizon];  ///< subtree bounds of the inner ego nodes per step
+  /// Pair masks (layout kPair*Shift, steps 0..d-1) of the node pairs (cut-in node, ego node) of
+  /// equal depth d = 1 .. N-1, depth by depth, row-major (prefix_mask_offset); filled for the
+  /// cut-in nodes of rows that may interact at all. A leaf pair's mask is the mask of its
+  /// depth N-1 parent pair | the bits of step N-1.
+  std::uint16_t prefix_mask[kMaxPrefixMasks];
+  std::uint8_t node_active[kMaxCutinNodes];     ///< cut-in node lies on a row with row_active
+  /// Pairwise reward term of a 10-bit index (bits 0-4 collision, 5-9 headway at steps 0-4):
+  /// -omega1 sum lambda^k over the collision bits - omega2 sum lambda^k over the headway bits.
+  double pair_term[1024];
+  /// Per ego node: its pair-mask bits (collision, ego headway) not already penalised by the
+  /// traffic vehicles; the ego's pair term of mask m is pair_term[m & ego_keep[leaf]].
+  std::uint16_t ego_keep[kEgoNodes];
   std::uint8_t row_active[kMaxCutinSequences];  ///< cut-in sequence may interact with some ego sequence
   double min_pair_cut[kMaxCutinSequences];  ///< min over ego sequences of the cut-in's pair term
   double min_pair_ego[kEgoSequences];       ///< min over cut-in sequences of the ego's pair term

@@ -147,6 +147,10 @@ struct SequenceTable {
   std::uint16_t first_seq[NNodes]{};            ///< first sequence through the node
   std::uint16_t end_seq[NNodes]{};              ///< one past the last sequence through the node
   std::uint16_t inner[NNodes]{};                ///< index among the inner nodes (depth < N), kNone for leaves
+  std::uint16_t level[NNodes]{};                ///< index among the nodes of the same depth (node order)
+  int level_count[kHorizon + 1]{};              ///< number of nodes of each depth (root: 1)
+  std::uint16_t by_level[NNodes]{};             ///< nodes ordered by depth, then node order
+  int level_begin[kHorizon + 2]{};              ///< first entry of each depth in by_level (+ end)
   int inner_count = 0;                          ///< number of inner nodes (root included)
   int group_begin[3]{};                         ///< first sequence of each group (+ end)
   bool preorder = false;                        ///< subtrees are contiguous node/sequence ranges
@@ -209,6 +213,12 @@ constexpr SequenceTable<NSeq, NNodes> build_table(SetKind kind) {
     } else {
       t.inner[i] = kNone;
     }
+    t.level[i] = static_cast<std::uint16_t>(t.level_count[t.depth[i]]);
+    ++t.level_count[t.depth[i]];
+  }
+  for (int d = 0; d <= kHorizon; ++d) { t.level_begin[d + 1] = t.level_begin[d] + t.level_count[d]; }
+  for (int i = 0; i < NNodes; ++i) {
+    t.by_level[t.level_begin[t.depth[i]] + t.level[i]] = static_cast<std::uint16_t>(i);
   }
   return t;
 }
@@ -246,5 +256,25 @@ static_assert(kEgoTable.preorder, "the ego trie must be in preorder for subtree 
 inline constexpr int kMaxCutinSequences = kOwnLaneSequences;
 /// Largest cut-in trie.
 inline constexpr int kMaxCutinNodes = (kOwnLaneNodes > kBetweenLanesNodes) ? kOwnLaneNodes : kBetweenLanesNodes;
+
+/// First entry of depth d (1 .. N-1) in the prefix-pair mask array of a cut-in table: the
+/// node pairs (cut-in node, ego node) of equal depth d are stored depth by depth, row-major.
+template <class Table>
+constexpr int prefix_mask_offset(const Table& t, int d) {
+  int n = 0;
+  for (int j = 1; j < d && j < kHorizon; ++j) { n += t.level_count[j] * kEgoTable.level_count[j]; }
+  return n;
+}
+
+/// Number of prefix-pair masks of a cut-in table (node pairs of equal depth 1 .. N-1).
+template <class Table>
+constexpr int prefix_mask_count(const Table& t) { return prefix_mask_offset(t, kHorizon); }
+
+/// Size of the prefix-pair mask array (largest cut-in set: 6x3 + 21x9 + 68x27 + 135x81 = 12,978).
+inline constexpr int kMaxPrefixMasks = (prefix_mask_count(kOwnLaneTable) > prefix_mask_count(kBetweenLanesTable))
+                                           ? prefix_mask_count(kOwnLaneTable)
+                                           : prefix_mask_count(kBetweenLanesTable);
+static_assert(kEgoTable.level_count[kHorizon] == kEgoSequences, "one ego leaf per sequence");
+static_assert(kMaxPrefixMasks == 12978, "prefix-pair masks of the own-lane set");
 
 }  // namespace ecodrive::game
