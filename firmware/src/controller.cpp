@@ -6,11 +6,19 @@
 #include "ecodrive/cutin_prediction.hpp"
 #include "ecodrive/ovm.hpp"
 #include "ecodrive/profile.hpp"
+#include "ecodrive/step_budget.hpp"
 
 namespace ecodrive {
 namespace {
 
 constexpr game::Role kRoles[2] = {game::Role::kLeader, game::Role::kFollower};
+
+// Cap of the next QP solve: the configured cap, limited by what the step budget leaves.
+void set_qp_cap(Controller& c, int budget_iterations) {
+  const int configured = c.config.params.mpc.max_qp_iterations;
+  const int cap = (budget_iterations < configured) ? budget_iterations : configured;
+  c.mpc.settings.max_iterations = (cap > 0) ? cap : 1;
+}
 
 // Game solves happen at the 2 Hz instants t = 0, 0.5, 1.0, ... (same grid as the cut-in agent).
 bool is_game_instant(const ModelParams& p, double t_s) {
@@ -18,6 +26,13 @@ bool is_game_instant(const ModelParams& p, double t_s) {
   const double nearest = std::round(ratio);
   const double err = (ratio - nearest) * p.game.replan_period_s;
   return (err < 1e-6) && (err > -1e-6);
+}
+
+// Whether this step solves the game for the candidate objects[cand] (see track_cutin).
+bool game_due(const Controller& c, const ControllerInput& in, int cand) {
+  if (cand < 0) { return false; }
+  return is_game_instant(c.config.params, in.t_s) || (static_cast<int>(in.objects[cand].id) != c.cutin.id) ||
+         (c.cutin.game.status != game::GameStatus::kOk);
 }
 
 // Algorithm lines 4-6 for the candidate at objects[cand]: role estimation, the 2 Hz game,
@@ -115,6 +130,8 @@ bool solve_with_cutin(Controller& c, ControllerOutput& out, double& a_d) {
     }
   }
   select_enforced_roles(t.probability, t.count, p.mpc.eta, t.enforce_safety);
+  // The second solve gets the rest of the step's iteration pool (step_budget.hpp).
+  set_qp_cap(c, c.qp_pool - c.plan_nocutin.qp.iterations);
   ECODRIVE_PROFILE_BEGIN(kQpSolve1);
   mpc_solve(c.mpc, c.mpc_ego, t, c.plan_cutin);
   ECODRIVE_PROFILE_END(kQpSolve1);
@@ -174,6 +191,7 @@ void controller_suspend_cutin(Controller& c, bool suspended) {
 void controller_record_external_command(Controller& c, double a_d) {
   static_cast<void>(c.past_accel.shift(a_d));
   c.cutin.have_previous = false;
+  c.mpc.plan_age = -1;  // the committed plan was not followed: no longer a valid fallback
 }
 
 void controller_step(Controller& c, const ControllerInput& in, ControllerOutput& out) {
@@ -200,6 +218,7 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
     // Algorithm lines 2-3: MPC on the constant-speed prediction of the current predecessor
     // (eqn prediction_no_cut_in).
     ECODRIVE_PROFILE_BEGIN(kMpcBuild);
+    mpc_begin_step(c.mpc);
     MpcTargets& targets = c.targets;
     targets = MpcTargets{};
     targets.count = 1;
@@ -214,6 +233,12 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
     const int q = static_cast<int>(c.past_accel.length());
     for (int i = 0; i < q; ++i) { ego.past_accel[i] = c.past_accel.pending(static_cast<std::size_t>(i)); }
     ECODRIVE_PROFILE_END(kMpcBuild);
+    // Iteration pool of this step (step_budget.hpp): the proposed controller may solve the game
+    // and a second QP; the first solve leaves kQpSecondSolveReserve iterations for the second.
+    const bool proposed = (c.config.kind == ControllerKind::kCutinAware) && !c.cutin_suspended;
+    const int cand = proposed ? find_cutin_candidate(p, in.ego, in.objects, in.n_objects) : -1;
+    c.qp_pool = proposed ? qp_iteration_pool(2, game_due(c, in, cand)) : qp_iteration_pool(1, false);
+    set_qp_cap(c, proposed ? c.qp_pool - kQpSecondSolveReserve : c.qp_pool);
     ECODRIVE_PROFILE_BEGIN(kQpSolve0);
     mpc_solve(c.mpc, ego, targets, c.plan_nocutin);
     ECODRIVE_PROFILE_END(kQpSolve0);
@@ -223,18 +248,18 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
     out.mode = (c.plan_nocutin.fallback == MpcFallback::kNone) ? ControlMode::kEcoNoCutin : ControlMode::kFallback;
 
     // Algorithm lines 4-11: only the proposed controller looks at the cut-in candidate.
-    const int cand = (c.config.kind == ControllerKind::kCutinAware && !c.cutin_suspended)
-                         ? find_cutin_candidate(p, in.ego, in.objects, in.n_objects)
-                         : -1;
+    bool second = false;
     if (cand >= 0) {
       out.cutin_id = static_cast<int>(in.objects[cand].id);
       track_cutin(c, in, cand);
-      static_cast<void>(solve_with_cutin(c, out, a_d));
+      second = solve_with_cutin(c, out, a_d);
     } else {
       // No candidate now: keep reporting the last belief about the last candidate.
       c.cutin.have_previous = false;
       out.p_leader = probability(c.cutin.belief, game::Role::kLeader);
     }
+    // The applied plan is the fallback of later steps (a failed solve applied the shifted one).
+    mpc_commit(c.mpc, second ? c.plan_cutin : c.plan_nocutin);
   }
 
   // Algorithm line 12: apply with compensation (eqn ucomp_ftil); remember a_d for the delay.

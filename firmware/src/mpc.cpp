@@ -138,6 +138,16 @@ bool mpc_configure(MpcController& mpc, const MpcParams& params, const Saturation
   return true;
 }
 
+void mpc_begin_step(MpcController& mpc) {
+  if (mpc.plan_age >= 0 && mpc.plan_age < kMpcHorizon) { ++mpc.plan_age; }
+}
+
+void mpc_commit(MpcController& mpc, const MpcOutput& out) {
+  if (out.fallback != MpcFallback::kNone) { return; }
+  for (int k = 0; k < kMpcHorizon; ++k) { mpc.plan[k] = out.a[k]; }
+  mpc.plan_age = 0;
+}
+
 void mpc_solve(MpcController& mpc, const MpcEgo& ego, const MpcTargets& targets, MpcOutput& out) {
   out = MpcOutput{};
   if (!mpc.configured) {
@@ -207,17 +217,14 @@ void mpc_solve(MpcController& mpc, const MpcEgo& ego, const MpcTargets& targets,
   if (ok) {
     for (int k = 0; k < kMpcHorizon; ++k) {
       out.a[k] = (k < L.q) ? ego.past_accel[k] : mpc.ws.x(k - L.q);
-      mpc.plan[k] = out.a[k];
     }
-    mpc.plan_age = 0;
     out.slack = mpc.ws.x(L.slack);
     out.accel_command = out.a[L.q];
     out.fallback = MpcFallback::kNone;
   } else {
-    // Fallback: keep executing the last optimal plan, shifted by its age; once it runs out,
-    // brake gently (MpcParams::fallback_accel).
+    // Fallback: keep executing the last committed (applied) plan, shifted by its age; once it
+    // runs out, brake gently (MpcParams::fallback_accel).
     out.fallback = MpcFallback::kSolverFailed;
-    if (mpc.plan_age >= 0) { ++mpc.plan_age; }
     const int idx = L.q + mpc.plan_age;
     out.accel_command = (mpc.plan_age >= 0 && idx < kMpcHorizon) ? mpc.plan[idx] : P.fallback_accel;
     for (int k = 0; k < kMpcHorizon; ++k) {

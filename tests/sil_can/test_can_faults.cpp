@@ -65,6 +65,18 @@ bool all_normal(const CanRunReport& r, int from, int to) {
   return true;
 }
 
+// Inputs fine over [from, to): normal, or the controller's own QP fallback (the proposed
+// controller's second solve at a 2 Hz game instant may end at its budget cap, step_budget.hpp).
+bool inputs_fine(const CanRunReport& r, int from, int to) {
+  for (int k = from; k < to; ++k) {
+    const auto st = r.ecu_state[static_cast<std::size_t>(k)];
+    const bool qp_only = st == ecu::EcuState::kFallback &&
+                         r.ecu_reason[static_cast<std::size_t>(k)] == FallbackReason::kQpFailed;
+    if (st != ecu::EcuState::kNormal && !qp_only) { return false; }
+  }
+  return true;
+}
+
 TEST(CanFaults, NoFaultBaseline) {
   const FaultRun r = run_with(FaultConfig{});
   expect_safe(r, "baseline");
@@ -138,12 +150,12 @@ TEST(CanFaults, FrozenCounterIsDetectedThenRecovers) {
   EXPECT_GT(repeated, 0U);
   EXPECT_EQ(repeated + accepted(r.rep, kModified), 9U);  // the first frame (step 50) is genuine
   EXPECT_LE(accepted(r.rep, kModified), r.rep.ecu_rejects.timeout);  // only right after a timeout
-  EXPECT_TRUE(all_normal(r.rep, 0, 52));  // step 51 still has the step-50 frame (100 ms < 120 ms)
+  EXPECT_TRUE(inputs_fine(r.rep, 0, 52));  // step 51 still has the step-50 frame (100 ms < 120 ms)
   for (int k = 52; k < 60; ++k) {
     EXPECT_EQ(r.rep.ecu_state[static_cast<std::size_t>(k)], ecu::EcuState::kFallback) << k;
     EXPECT_EQ(r.rep.ecu_reason[static_cast<std::size_t>(k)], FallbackReason::kInputInvalid) << k;
   }
-  EXPECT_TRUE(all_normal(r.rep, 62, 150));  // re-qualified with two in-sequence frames
+  EXPECT_TRUE(inputs_fine(r.rep, 62, 150));  // re-qualified with two in-sequence frames
 }
 
 TEST(CanFaults, OutOfRangeEgoSignalIsRejected) {

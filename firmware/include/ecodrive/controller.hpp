@@ -92,6 +92,7 @@ struct Controller {
   CutinTracker cutin{};                    ///< cut-in candidate, role belief, game solution
   game::GameWorkspace game_ws{};           ///< workspace of the leader-follower game
   bool cutin_suspended = false;            ///< run kCutinAware as the baseline (controller_suspend_cutin)
+  int qp_pool = 0;                         ///< QP iterations this step may use (step_budget.hpp)
   bool ready = false;
 };
 

@@ -86,8 +86,8 @@ struct MpcController {
   /// accelerations (row k-1 for k = 1..N, column j for a(q+j)).
   Eigen::Matrix<double, kMpcHorizon, kMpcHorizon> gv;
   Eigen::Matrix<double, kMpcHorizon, kMpcHorizon> gy;
-  double plan[kMpcHorizon] = {};  ///< last optimal a(0..N-1|t), for the fallback
-  int plan_age = -1;              ///< steps since `plan` was computed (-1: none)
+  double plan[kMpcHorizon] = {};  ///< last committed (applied) optimal a(0..N-1|t), for the fallback
+  int plan_age = -1;              ///< control steps since `plan` was committed (-1: none)
   bool configured = false;
 };
 
@@ -114,8 +114,17 @@ struct MpcOutput {
 bool mpc_configure(MpcController& mpc, const MpcParams& params, const SaturationParams& sat,
                    const Geometry& geometry, int q);
 
-/// One MPC step (eqn mpc_discrete): rewrite f and the bounds for the ego state and the targets,
-/// solve (warm start), and return the command and the plan.
+/// Start of a control step: the committed plan becomes one step older (call once per step,
+/// before the step's solves).
+void mpc_begin_step(MpcController& mpc);
+
+/// The command of `out` is the one applied this step: keep its plan (if optimal) as the fallback
+/// of later steps.
+void mpc_commit(MpcController& mpc, const MpcOutput& out);
+
+/// One MPC solve (eqn mpc_discrete): rewrite f and the bounds for the ego state and the targets,
+/// solve (warm start), and return the command and the plan; if the QP is not optimal the command
+/// is the committed plan shifted by its age, or fallback_accel once it has run out.
 void mpc_solve(MpcController& mpc, const MpcEgo& ego, const MpcTargets& targets, MpcOutput& out);
 
 }  // namespace ecodrive

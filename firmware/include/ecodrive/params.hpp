@@ -62,7 +62,7 @@ struct MpcParams {
   double delta_s_m = 0.0;      ///< delta_s of eqn subset_roles
   double eta = 0.03;           ///< chance-constraint level of eqn mpc_discrete
   double fallback_accel = -2.0;  ///< command when no QP solution and no plan is left [m/s^2]
-  int max_qp_iterations = 100;   ///< QP iteration cap: bounds the step's worst-case time
+  int max_qp_iterations = 100;   ///< QP iteration cap (further limited per step by step_budget.hpp)
 };
 
 /// Leader-follower game of the cut-in vehicle (table tab:game_param, PARAMETERS.md).

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "ecodrive/step_budget.hpp"
+
 namespace ecodrive::target {
 
 /// Exit status of the ECU image (the emulator's exit code).
@@ -21,10 +23,10 @@ enum class ImageExit : int {
   kTooManySteps = 11,    ///< the input trace is longer than kMaxSteps
 };
 
-/// Hard ceiling of instructions per control step (issue 5): the image fails above it.
-inline constexpr std::uint64_t kStepInstructionCeiling = 10000000U;
-/// Aim of instructions per control step (issue 5): reported, not enforced.
-inline constexpr std::uint64_t kStepInstructionAim = 3000000U;
+// The step budget (kStepInstructionCeiling, kStepInstructionAim) is written once, in
+// firmware/include/ecodrive/step_budget.hpp, where it also sets the QP iteration caps.
+using ::ecodrive::kStepInstructionAim;
+using ::ecodrive::kStepInstructionCeiling;
 /// Longest input trace the image accepts (one hour at 10 Hz).
 inline constexpr std::uint32_t kMaxSteps = 36000U;
 
