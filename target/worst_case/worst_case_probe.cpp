@@ -27,7 +27,7 @@ namespace ecodrive::target {
 namespace {
 
 MpcController g_mpc{};          // MPC workspace (static: tens of kB)
-game::GameWorkspace g_game{};   // game workspace (static: 67 kB)
+game::GameWorkspace g_game{};   // game workspace (static: ~118 kB)
 
 constexpr int kUncapped = 10000;  // far above any cold solve of the MPC QP (at most a few hundred)
 

@@ -303,7 +303,7 @@ RefSolution brute_force(const GameParams& p, const Geometry& g, const GameScene&
 }
 
 GameWorkspace& workspace() {
-  static GameWorkspace ws;  // ~67 kB: static, as on the ECU
+  static GameWorkspace ws;  // ~118 kB: static, as on the ECU
   return ws;
 }
 
