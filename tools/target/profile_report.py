@@ -16,35 +16,21 @@ import re
 import struct
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from edtrace import enum_names, read_body  # noqa: E402
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_HPP = os.path.join(HERE, "..", "..", "firmware", "include", "ecodrive", "profile.hpp")
-MAGIC = b"EDTRACE\0"
 CLOCK_HZ = 300e6  # for the "at 300 MHz, 1 instruction per cycle" column only
 
 
 def part_names(hpp):
-    with open(hpp, encoding="utf-8") as fh:
-        text = fh.read()
-    body = re.search(r'enum class ProfilePart[^{]*\{(.*?)\};', text, re.S).group(1)
-    names = {}
-    for name, value in re.findall(r'\b(k\w+)\s*=\s*(\d+)', body):
-        if name != "kCount":
-            names[int(value)] = name
-    return names
+    return enum_names(hpp, "ProfilePart")
 
 
 def read_profile(path):
-    with open(path, "rb") as fh:
-        data = fh.read()
-    if len(data) < 24 or data[:8] != MAGIC:
-        raise ValueError(f"{path}: not an ecodrive trace")
-    version, kind, fields, _cfg = struct.unpack_from("<4I", data, 8)
-    if version != 1 or kind != 3:
-        raise ValueError(f"{path}: version {version} kind {kind}, expected a version 1 profile trace")
+    fields, body = read_body(path, 3)
     rec = 8 * fields
-    body = data[24:]
-    if len(body) % rec:
-        raise ValueError(f"{path}: ends inside a record")
     return [struct.unpack_from(f"<{fields}Q", body, i) for i in range(0, len(body), rec)]
 
 

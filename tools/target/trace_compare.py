@@ -12,33 +12,23 @@ import argparse
 import json
 import math
 import os
-import re
 import struct
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from edtrace import enum_names, read_body  # noqa: E402
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_HPP = os.path.join(HERE, "..", "..", "target", "common", "ecu_step.hpp")
-MAGIC = b"EDTRACE\0"
 CONTINUOUS = {"kAccelCommand", "kPowertrainCommand", "kPLeader", "kQp0Objective", "kQp1Objective"}
 
 
 def field_names(hpp):
-    with open(hpp, encoding="utf-8") as fh:
-        body = re.search(r'enum class OutputField[^{]*\{(.*?)\};', fh.read(), re.S).group(1)
-    return {int(v): n for n, v in re.findall(r'\b(k\w+)\s*=\s*(\d+)', body) if n != "kCount"}
+    return enum_names(hpp, "OutputField")
 
 
 def read_trace(path):
-    with open(path, "rb") as fh:
-        data = fh.read()
-    if len(data) < 24 or data[:8] != MAGIC:
-        raise ValueError(f"{path}: not an ecodrive trace")
-    version, kind, fields, _cfg = struct.unpack_from("<4I", data, 8)
-    if version != 1 or kind != 2:
-        raise ValueError(f"{path}: version {version} kind {kind}, expected a version 1 output trace")
-    body = data[24:]
-    if len(body) % (8 * fields):
-        raise ValueError(f"{path}: ends inside a record")
+    fields, body = read_body(path, 2)
     n = len(body) // 8
     return fields, struct.unpack_from(f"<{n}d", body), struct.unpack_from(f"<{n}Q", body)
 
