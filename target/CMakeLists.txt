@@ -70,7 +70,13 @@ ecodrive_ecu_image(neg_heap_nm SOURCES ${NEG}/heap_vector.cpp NO_WRAP)
 target_link_options(neg_heap_nm PRIVATE --specs=nosys.specs -Wl,--defsym=end=__ram_used_end)
 # Recursion and an unbounded (alloca) frame: the stack analysis must reject them.
 add_library(neg_stack OBJECT ${NEG}/recursion.cpp ${NEG}/dynamic_frame.cpp)
-foreach(t neg_heap_wrap neg_heap_nm neg_stack)
+# A step over the instruction ceiling: the ECU image whose profiled step also runs a bounded busy
+# loop of 12 M instructions (src/main.cpp); it must exit with ImageExit::kOverBudget.
+ecodrive_ecu_image(neg_over_budget SOURCES src/main.cpp common/ecu_step.cpp LIBS ${ECODRIVE_ECU_LIBS})
+target_include_directories(neg_over_budget PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_compile_definitions(neg_over_budget PRIVATE ECODRIVE_NEGATIVE_BURN_INSTRUCTIONS=12000000U)
+ecodrive_firmware_target(neg_over_budget)
+foreach(t neg_heap_wrap neg_heap_nm neg_stack neg_over_budget)
   set_target_properties(${t} PROPERTIES EXCLUDE_FROM_ALL ON)
 endforeach()
 

@@ -109,6 +109,11 @@ ImageExit run() noexcept {
     profile_step_reset();
     ECODRIVE_PROFILE_BEGIN(kStep);
     ecu_step(input, output);
+#if defined(ECODRIVE_NEGATIVE_BURN_INSTRUCTIONS)
+    // Negative variant only (neg_over_budget, tools/target/run_negative_checks.sh): a step made
+    // deliberately over budget by a bounded busy loop of 2 instructions per iteration.
+    static_cast<void>(profile_calibrate(static_cast<std::uint32_t>(ECODRIVE_NEGATIVE_BURN_INSTRUCTIONS / 2U)));
+#endif
     ECODRIVE_PROFILE_END(kStep);
     std::uint64_t counts[kProfileParts] = {};
     profile_step_counts(counts);

@@ -23,10 +23,9 @@ enum class ImageExit : int {
   kTooManySteps = 11,    ///< the input trace is longer than kMaxSteps
 };
 
-// The step budget (kStepInstructionCeiling, kStepInstructionAim) is written once, in
-// firmware/include/ecodrive/step_budget.hpp, where it also sets the QP iteration caps.
-using ::ecodrive::kStepInstructionAim;
-using ::ecodrive::kStepInstructionCeiling;
+// The step budget (ecodrive::kStepInstructionCeiling, kStepInstructionAim) is written once, in
+// firmware/include/ecodrive/step_budget.hpp, where it also sets the QP iteration caps; code in
+// ecodrive::target names it unqualified.
 /// Longest input trace the image accepts (one hour at 10 Hz).
 inline constexpr std::uint32_t kMaxSteps = 36000U;
 
