@@ -186,6 +186,29 @@ def main():
                                     reverse=True),
               "pairs": {k[5:-17]: v for k, v in probe.items() if k.endswith(".pair_evaluations")}}
 
+    # The budget constants of firmware/include/ecodrive/step_budget.hpp must bound what the probe
+    # and the traces measured, or the QP iteration pool does not hold the ceiling by construction.
+    budget = {}
+    budget_hpp = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "firmware", "include",
+                              "ecodrive", "step_budget.hpp")
+    with open(budget_hpp, encoding="utf-8") as fh:
+        for name, value in re.findall(r'constexpr std::uint64_t (k\w+) = (\d+)U;', fh.read()):
+            budget[name] = int(value)
+    if wc:
+        for what, measured, name in (("game worst case", wc["game_worst"], "kGameWorstInstructions"),
+                                     ("QP first pass", wc["q0"]["first"], "kQpSolveFixedInstructions"),
+                                     ("QP per iteration", int(wc["q0"]["slope"]), "kQpIterationInstructions"),
+                                     ("rest of the step", wc["rest_max"], "kStepRestInstructions")):
+            if name not in budget:
+                failures.append(f"step_budget.hpp has no {name}")
+            elif measured > budget[name]:
+                failures.append(f"{what} measured {measured} > {name} = {budget[name]} (step_budget.hpp)")
+
+    def pool(solves, with_game):
+        fixed = budget["kStepRestInstructions"] + (budget["kGameWorstInstructions"] if with_game else 0) + \
+            solves * budget["kQpSolveFixedInstructions"]
+        return max(0, (budget["kStepInstructionCeiling"] - fixed) // budget["kQpIterationInstructions"])
+
     md = []
     md.append("# ECU image on SIL-recorded traces\n")
     md.append(f"{len(manifest)} input traces recorded by `record_traces` from the in-process SIL closed loop: "
@@ -242,6 +265,18 @@ def main():
         md.append(f"QP cap that makes the bound hold, qp(cap) <= first + cap x per-iteration: ceiling: "
                   f"{cap_text(wc['cap_ceiling'])}; aim: {cap_text(wc['cap_aim'])}. If the game left the step "
                   f"(own time slot): ceiling {cap_text(wc['cap_ceiling_nogame'])}, aim {cap_text(wc['cap_aim_nogame'])}.\n")
+        md.append("## Step budget by construction (firmware/include/ecodrive/step_budget.hpp)\n")
+        md.append("Constants vs measured: " + ", ".join(
+            f"{n} = {fmt(budget.get(n, 0))}" for n in ("kGameWorstInstructions", "kQpSolveFixedInstructions",
+                                                       "kQpIterationInstructions", "kStepRestInstructions")) +
+            f" (measured {fmt(wc['game_worst'])}, {fmt(q0['first'])}, {fmt(int(q0['slope']))}, {fmt(wc['rest_max'])}).\n")
+        md.append("| step | QP solves | iteration pool | bound |\n|---|---|---|---|")
+        for label, solves, game in (("baseline", 1, False), ("proposed, no game", 2, False), ("proposed, game", 2, True)):
+            it = min(pool(solves, game), q0["cap"]) if solves == 1 else pool(solves, game)
+            bound = (budget["kStepRestInstructions"] + (budget["kGameWorstInstructions"] if game else 0) +
+                     solves * budget["kQpSolveFixedInstructions"] + it * budget["kQpIterationInstructions"])
+            md.append(f"| {label} | {solves} | {it} | {fmt(bound)} ({'holds' if bound <= ceiling else 'does NOT hold'}) |")
+        md.append("")
     else:
         md.append("\n## Worst case by construction\n\nThe probe did not report (see worst_case_probe.log).\n")
     if failures:
