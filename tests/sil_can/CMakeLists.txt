@@ -10,4 +10,4 @@ target_compile_definitions(test_scenario_files PRIVATE ECODRIVE_SCENARIO_DIR="${
 add_test(NAME sil_vcan_vm
          COMMAND ${PROJECT_SOURCE_DIR}/tools/run_sil_vcan.sh --mode vm --build ${PROJECT_BINARY_DIR} --check
                  --out ${CMAKE_CURRENT_BINARY_DIR}/sil_vcan_vm)
-set_tests_properties(sil_vcan_vm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+set_tests_properties(sil_vcan_vm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS "vm" RESOURCE_LOCK vcan_vm)
