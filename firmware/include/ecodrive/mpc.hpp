@@ -56,7 +56,7 @@ void predict_constant_speed(PredecessorPrediction& out, double s0, double v0, do
 /// Row/column layout of the condensed QP for a given delay q.
 struct MpcLayout {
   int q = 0;            ///< delay steps assumed by the MPC
-  int n_free = 0;       ///< free accelerations a(q..N-1)
+  int n_free = 0;       ///< accelerations a(q..N-1) the QP decides
   int slack = 0;        ///< index of the shared safety slack
   int n = 0;            ///< QP variables
   int speed_row = 0;    ///< first speed-limit row (k = q+1..N)

@@ -67,7 +67,7 @@ void gram_remove(GramFactor<NMax>& F, int p, Eigen::Matrix<double, NMax, 1>& scr
   const int s = F.size;
   const int s2 = s - 1;  // size after removal
   for (int i = p; i < s2; ++i) {
-    scratch(i) = F.L(i + 1, p);  // l3, re-indexed to the new positions p..s2-1
+    scratch(i) = F.L(i + 1, p);  // l3, re-indexed to positions p..s2-1
   }
   double alpha = F.D(p);
   // Rows below p move up by one in the columns left of p.
