@@ -54,7 +54,7 @@ TEST(FusedPrediction, SwitchesFromPredecessorToCutinAtTheCrossingStep) {
 }
 
 TEST(ChanceConstraint, DropsOnlyRolesWhoseTotalProbabilityIsAtMostEta) {
-  bool keep[2];
+  bool keep[3];  // up to three roles below
   const double certain[2] = {0.99, 0.01};
   select_enforced_roles(certain, 2, 0.03, keep);
   EXPECT_TRUE(keep[0]);
