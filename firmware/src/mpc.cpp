@@ -25,8 +25,9 @@ void known_trajectory(const MpcController& mpc, const MpcEgo& ego, KnownTrajecto
   kt.s[0] = ego.s;
   for (int k = 0; k < kMpcHorizon; ++k) {
     const double a = (k < q) ? ego.past_accel[k] : 0.0;
-    kt.s[k + 1] = kt.s[k] + kt.v[k] * dt + 0.5 * a * dt * dt;
-    kt.v[k + 1] = kt.v[k] + a * dt;
+    const VehicleState next = kinematics_step(VehicleState{kt.s[k], kt.v[k], 0.0}, VehicleInput{a, 0.0}, dt);
+    kt.s[k + 1] = next.s;
+    kt.v[k + 1] = next.v;
   }
 }
 
@@ -234,8 +235,10 @@ void mpc_solve(MpcController& mpc, const MpcEgo& ego, const MpcTargets& targets,
   out.s[0] = ego.s;
   out.v[0] = ego.v;
   for (int k = 0; k < kMpcHorizon; ++k) {
-    out.s[k + 1] = out.s[k] + out.v[k] * dt + 0.5 * out.a[k] * dt * dt;
-    out.v[k + 1] = out.v[k] + out.a[k] * dt;
+    const VehicleState next =
+        kinematics_step(VehicleState{out.s[k], out.v[k], 0.0}, VehicleInput{out.a[k], 0.0}, dt);
+    out.s[k + 1] = next.s;
+    out.v[k + 1] = next.v;
   }
 }
 
