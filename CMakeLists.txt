@@ -19,9 +19,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE NO_CMAKE_FIND_ROOT_PATH)
 add_subdirectory(firmware)
 add_subdirectory(hal)
 
-if(NOT CMAKE_CROSSCOMPILING)
-  add_subdirectory(ecu)
-endif()
+# The ECU application (ecu/): its core builds for the host and the Cortex-M7 image alike.
+add_subdirectory(ecu)
 
 if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(sil)

@@ -59,6 +59,16 @@ ecodrive_ecu_image(ecodrive_ecu SOURCES src/main.cpp src/struct_sizes.cpp common
 target_include_directories(ecodrive_ecu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 ecodrive_firmware_target(ecodrive_ecu)
 
+# The ECU application image: the whole ECU core (receiver, E2E, SecOC with mbedtls, supervisor,
+# controller, TX) on recorded CAN frames, candump log in and out through the mailbox CanPort
+# (src/can_main.cpp, common/can_mailbox.cpp; docs/target.md "CAN log replay").
+if(TARGET ecodrive_ecu_core AND TARGET ecodrive_hal_crypto)
+  ecodrive_ecu_image(ecodrive_ecu_can SOURCES src/can_main.cpp src/struct_sizes.cpp common/can_mailbox.cpp
+    LIBS ecodrive_ecu_core ecodrive_hal_crypto)
+  target_include_directories(ecodrive_ecu_can PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+  ecodrive_firmware_target(ecodrive_ecu_can)
+endif()
+
 # Negative checks (tests/target/negative/): built only on demand by tools/target/run_negative_checks.sh,
 # each must be rejected by the check it exercises.
 set(NEG ${PROJECT_SOURCE_DIR}/tests/target/negative)

@@ -23,5 +23,16 @@ target_include_directories(ecu_replay PRIVATE ${PROJECT_SOURCE_DIR}/target/commo
 target_link_libraries(ecu_replay PRIVATE ecodrive_firmware_scalar ecodrive_parse)
 ecodrive_firmware_target(ecu_replay)
 
+# ecu_can_replay: the ECU core on a candump log through the image's mailbox CanPort and driver loop
+# (ecu/ecu_replay.cpp, target/common/can_mailbox.cpp), compiled here against the scalar firmware
+# (the ECU core's Controller must have the scalar build's layout and arithmetic).
+file(GLOB ECODRIVE_REPLAY_ECU_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/ecu/*.cpp)
+add_executable(ecu_can_replay ecu_can_replay/ecu_can_replay.cpp ${ECODRIVE_REPLAY_ECU_SOURCES}
+  ${PROJECT_SOURCE_DIR}/target/common/can_mailbox.cpp)
+target_include_directories(ecu_can_replay PRIVATE ${PROJECT_SOURCE_DIR}/ecu/include ${PROJECT_SOURCE_DIR}/target/common
+  ${PROJECT_SOURCE_DIR}/target/include)
+target_link_libraries(ecu_can_replay PRIVATE ecodrive_firmware_scalar ecodrive_hal_linux ecodrive_parse)
+ecodrive_firmware_target(ecu_can_replay)
+
 # Subfolders with a CMakeLists.txt are further host tools (record_traces: SIL-recorded traces).
 ecodrive_add_child_directories()

@@ -20,7 +20,8 @@ enum class ImageExit : int {
   kOverBudget = 8,       ///< a step exceeded kStepInstructionCeiling
   kFatal = 9,            ///< fatal_error() was called (broken invariant)
   kFault = 10,           ///< a processor fault or unexpected interrupt
-  kTooManySteps = 11,    ///< the input trace is longer than kMaxSteps
+  kTooManySteps = 11,    ///< the input trace is longer than kMaxSteps (CAN log: kReplayMaxSteps)
+  kBadLog = 12,          ///< the CAN log: a line that does not parse, or time running backwards
 };
 
 // The step budget (ecodrive::kStepInstructionCeiling, kStepInstructionAim) is written once, in
