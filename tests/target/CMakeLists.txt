@@ -17,6 +17,15 @@ add_test(NAME target_sil_traces
           --replay $<TARGET_FILE:ecu_replay> --record $<TARGET_FILE:record_traces>)
 set_tests_properties(target_sil_traces PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK ecodrive_target_arm_build LABELS target)
+# The ECU application (whole ECU core + mbedtls) on candump logs of SIL runs (paper, randomized,
+# fault injection, real-time clock): frames bit for bit against the host replay ecu_can_replay, no
+# heap, stack bound >= painted high-water mark, memory, instructions per control period
+# (tools/target/run_can_log_checks.sh; report in <host build>/target-arm/can_logs).
+add_test(NAME target_can_logs
+  COMMAND ${ECODRIVE_TOOLS_TARGET}/run_can_log_checks.sh --build-dir ${ECODRIVE_TARGET_BUILD}
+          --replay $<TARGET_FILE:ecu_can_replay> --sil $<TARGET_FILE:sil>)
+set_tests_properties(target_can_logs PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 600 RESOURCE_LOCK ecodrive_target_arm_build LABELS target)
 # The recorder is reproducible (fixed suite seed) and writes traces the ECU step accepts.
 add_test(NAME target_record_traces
   COMMAND ${ECODRIVE_TOOLS_TARGET}/check_record_traces.sh $<TARGET_FILE:record_traces>

@@ -171,7 +171,10 @@ def main():
                 for cre, tre in indirect_rules:
                     if cre.search(dem.get(k, k)):
                         covered = True
+                        # Targets with compiler data, or (libc: memset behind mbedtls' volatile
+                        # pointer) with a frame from the ELF only.
                         targets |= {n for n in defs if tre.search(dem.get(n, n))}
+                        targets |= {n for n in elf_f if n not in defs and tre.search(n)}
                 if not covered:
                     errors.append(f"indirect call in {dem.get(k, k)} without an --indirect rule")
                 callees |= targets
