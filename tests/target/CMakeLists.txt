@@ -67,3 +67,9 @@ ecodrive_add_gtest(target_trace_test
   SOURCES test_trace_format.cpp ${PROJECT_SOURCE_DIR}/target/common/ecu_step.cpp
   LIBS ecodrive_firmware)
 target_include_directories(target_trace_test PRIVATE ${PROJECT_SOURCE_DIR}/target/common ${PROJECT_SOURCE_DIR}/target/include)
+
+# Host unit tests of the image's candump mailbox CanPort and of the replay driver loop.
+ecodrive_add_gtest(target_can_replay_test
+  SOURCES test_can_replay.cpp ${PROJECT_SOURCE_DIR}/target/common/can_mailbox.cpp
+  LIBS ecodrive_ecu_core)
+target_include_directories(target_can_replay_test PRIVATE ${PROJECT_SOURCE_DIR}/target/common)
