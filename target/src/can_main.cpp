@@ -117,11 +117,13 @@ bool parse_u32(const char* s, std::uint32_t& out) noexcept {
   return true;
 }
 
-bool same_text(const char* a, const char* b) noexcept {
+// True if the NUL-terminated a equals the literal b.
+template <std::size_t N>
+bool same_text(const char* a, const char (&b)[N]) noexcept {
   std::size_t i = 0U;
-  for (; (i < 16U) && (a[i] != '\0') && (a[i] == b[i]); ++i) {
+  for (; (i < N) && (a[i] != '\0') && (a[i] == b[i]); ++i) {
   }
-  return (i < 16U) && (a[i] == b[i]);
+  return (i < N) && (a[i] == b[i]);
 }
 
 std::size_t sh_source_read(void* self, char* buf, std::size_t cap) {
