@@ -67,7 +67,8 @@ hal::PortStatus send_fn(void* self, const hal::CanFrame& f) {
     if (!mailbox_flush(m)) { return hal::PortStatus::kIoError; }
   }
   std::size_t len = 0U;
-  const hal::CandumpStatus st = hal::candump_format(f, kMailboxIfname, &m.tx[m.tx_len], kMailboxTxBytes - m.tx_len, len);
+  const hal::CandumpStatus st =
+      hal::candump_format(f, kMailboxIfname, &m.tx[m.tx_len], kMailboxTxBytes - m.tx_len, len);
   if (st != hal::CandumpStatus::kOk) {
     m.parse_status = st;
     return fail(m, MailboxError::kBadFrame);

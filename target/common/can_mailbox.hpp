@@ -20,13 +20,13 @@ namespace ecodrive::target {
 
 /// Reads up to `cap` bytes into buf; returns the bytes read (0 at end of input).
 struct ByteSource {
-  void* self = nullptr;                                              ///< backend state
+  void* self = nullptr;                                                   ///< backend state
   std::size_t (*read)(void* self, char* buf, std::size_t cap) = nullptr;  ///< the read call
 };
 
 /// Writes `len` bytes; returns false when not all of them were written.
 struct ByteSink {
-  void* self = nullptr;                                                    ///< backend state
+  void* self = nullptr;                                                   ///< backend state
   bool (*write)(void* self, const char* buf, std::size_t len) = nullptr;  ///< the write call
 };
 
@@ -52,18 +52,18 @@ const char* mailbox_error_name(MailboxError e);
 
 /// State of the candump mailbox backend.
 struct CandumpMailbox {
-  ByteSource source{};                 ///< where log bytes come from
-  ByteSink sink{};                     ///< where transmitted lines go
-  char rx[kMailboxRxBytes] = {};       ///< received bytes not yet parsed: rx[rx_pos, rx_len)
-  std::size_t rx_pos = 0;              ///< first unparsed byte
-  std::size_t rx_len = 0;              ///< bytes held
-  bool source_done = false;            ///< the source reported end of input
-  char tx[kMailboxTxBytes] = {};       ///< formatted lines not yet written
-  std::size_t tx_len = 0;              ///< bytes held in tx
-  std::uint32_t line = 0;              ///< 1-based number of the last log line read
-  std::uint32_t frames_in = 0;         ///< frames delivered
-  std::uint32_t frames_out = 0;        ///< frames formatted
-  MailboxError error = MailboxError::kNone;            ///< first error (the port then fails)
+  ByteSource source{};                                        ///< where log bytes come from
+  ByteSink sink{};                                            ///< where transmitted lines go
+  char rx[kMailboxRxBytes] = {};                              ///< received bytes not yet parsed: rx[rx_pos, rx_len)
+  std::size_t rx_pos = 0;                                     ///< first unparsed byte
+  std::size_t rx_len = 0;                                     ///< bytes held
+  bool source_done = false;                                   ///< the source reported end of input
+  char tx[kMailboxTxBytes] = {};                              ///< formatted lines not yet written
+  std::size_t tx_len = 0;                                     ///< bytes held in tx
+  std::uint32_t line = 0;                                     ///< 1-based number of the last log line read
+  std::uint32_t frames_in = 0;                                ///< frames delivered
+  std::uint32_t frames_out = 0;                               ///< frames formatted
+  MailboxError error = MailboxError::kNone;                   ///< first error (the port then fails)
   hal::CandumpStatus parse_status = hal::CandumpStatus::kOk;  ///< candump status of that error
 };
 

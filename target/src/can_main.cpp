@@ -33,17 +33,17 @@ constexpr std::uint32_t kPhases = static_cast<std::uint32_t>(ecu::ReplayPhase::k
 // The ECU core (receiver, controller, ...): raw storage in .bss, constructed in run() (a
 // `EcuCore g{};` with default member initialisers would land in .data, costing its size in flash).
 alignas(ecu::EcuCore) unsigned char g_core_storage[sizeof(ecu::EcuCore)];
-hal::MbedtlsMac g_mac{};            // the CMAC context (key schedule; its objects in the static pool)
-CandumpMailbox g_mailbox{};         // the CanPort backend (semihosting in and out)
+hal::MbedtlsMac g_mac{};     // the CMAC context (key schedule; its objects in the static pool)
+CandumpMailbox g_mailbox{};  // the CanPort backend (semihosting in and out)
 char g_key_text[kKeyFileBytes] = {};
 
 // Per-step instruction accounting of the replay phases (profile ticks between begin and end).
 struct PhaseProbe {
-  std::uint64_t started[kPhases] = {};   // tick at the phase's begin
-  std::uint64_t ticks[kPhases] = {};     // ticks of the current control period
-  ShHandle csv = -1;                     // profile CSV file
-  std::uint64_t worst_period = 0U;       // largest receive + step + transmit of a period [instr]
-  bool write_failed = false;             // a CSV line could not be written
+  std::uint64_t started[kPhases] = {};  // tick at the phase's begin
+  std::uint64_t ticks[kPhases] = {};    // ticks of the current control period
+  ShHandle csv = -1;                    // profile CSV file
+  std::uint64_t worst_period = 0U;      // largest receive + step + transmit of a period [instr]
+  bool write_failed = false;            // a CSV line could not be written
 };
 PhaseProbe g_probe{};
 
@@ -78,7 +78,7 @@ int hex_value(char c) noexcept {
   return -1;
 }
 
-// The key of a key file (hal/linux/key_file.hpp format: '#' lines and blank lines are comments,
+// The key of a key file (hal/linux/include/ecodrive_hal_linux/key_file.hpp format: '#' lines and blank lines are comments,
 // one line of exactly 32 hex digits). False if there is no such line or anything else is there.
 bool parse_key(const char* text, std::size_t len, std::uint8_t (&key)[hal::kAes128KeyBytes]) noexcept {
   bool found = false;
@@ -109,9 +109,7 @@ bool parse_key(const char* text, std::size_t len, std::uint8_t (&key)[hal::kAes1
 bool parse_u32(const char* s, std::uint32_t& out) noexcept {
   std::uint64_t v = 0U;
   std::size_t i = 0U;
-  for (; (i < 11U) && (s[i] >= '0') && (s[i] <= '9'); ++i) {
-    v = (v * 10U) + static_cast<std::uint64_t>(s[i] - '0');
-  }
+  for (; (i < 11U) && (s[i] >= '0') && (s[i] <= '9'); ++i) { v = (v * 10U) + static_cast<std::uint64_t>(s[i] - '0'); }
   if ((i == 0U) || (s[i] != '\0') || (v > 0xFFFFFFFFULL)) { return false; }
   out = static_cast<std::uint32_t>(v);
   return true;
@@ -121,8 +119,7 @@ bool parse_u32(const char* s, std::uint32_t& out) noexcept {
 template <std::size_t N>
 bool same_text(const char* a, const char (&b)[N]) noexcept {
   std::size_t i = 0U;
-  for (; (i < N) && (a[i] != '\0') && (a[i] == b[i]); ++i) {
-  }
+  for (; (i < N) && (a[i] != '\0') && (a[i] == b[i]); ++i) {}
   return (i < N) && (a[i] == b[i]);
 }
 
@@ -154,7 +151,9 @@ void probe_step_done(void* self, std::uint32_t step) {
   const auto put = [&line, &len](std::uint64_t v, bool last) noexcept {
     char digits[kU64Digits] = {};
     const char* d = format_u64(digits, v);
-    for (std::size_t k = 0U; (k < kU64Digits) && (d[k] != '\0') && (len < (sizeof(line) - 2U)); ++k) { line[len++] = d[k]; }
+    for (std::size_t k = 0U; (k < kU64Digits) && (d[k] != '\0') && (len < (sizeof(line) - 2U)); ++k) {
+      line[len++] = d[k];
+    }
     line[len++] = last ? '\n' : ',';
   };
   put(step, false);
@@ -174,8 +173,9 @@ ImageExit run() noexcept {
   static char cmdline[kCmdlineBytes] = {};
   const char* args[kMaxArgs] = {};
   if (!sh_get_cmdline(cmdline, sizeof(cmdline)) || (split_args(cmdline, args) != kMaxArgs)) {
-    sh_write0("ecodrive-target: usage: <image> <in.log> <out.log> <profile.csv> <key file> <config word> "
-              "<lockstep|realtime>\n");
+    sh_write0(
+        "ecodrive-target: usage: <image> <in.log> <out.log> <profile.csv> <key file> <config word> "
+        "<lockstep|realtime>\n");
     return ImageExit::kBadArguments;
   }
   std::uint32_t config_word = 0U;
@@ -208,8 +208,8 @@ ImageExit run() noexcept {
   const std::uint32_t kind = config_word & 0xFFU;
   const std::uint32_t q = (config_word >> 8U) & 0xFFU;
   const std::uint32_t preset = (config_word >> 16U) & 0xFFU;
-  if ((kind > static_cast<std::uint32_t>(ControllerKind::kCutinAware)) || (q > static_cast<std::uint32_t>(kMaxDelaySteps)) ||
-      (preset > 1U)) {
+  if ((kind > static_cast<std::uint32_t>(ControllerKind::kCutinAware)) ||
+      (q > static_cast<std::uint32_t>(kMaxDelaySteps)) || (preset > 1U)) {
     sh_write0("ecodrive-target: config word rejected (kind, q or preset)\n");
     return ImageExit::kBadArguments;
   }
@@ -222,7 +222,8 @@ ImageExit run() noexcept {
   config.mac = &engine;
 
   // Placement new into static storage: no allocation (the no-heap checks would reject one).
-  ecu::EcuCore* const core = new (g_core_storage) ecu::EcuCore();  // NOLINT(cppcoreguidelines-owning-memory): placement new into static storage, nothing to own or free
+  ecu::EcuCore* const core = new (g_core_storage) ecu::
+      EcuCore();  // NOLINT(cppcoreguidelines-owning-memory): placement new into static storage, nothing to own or free
 
   print_struct_sizes();
   print_kv("sizeof_EcuCore", sizeof(ecu::EcuCore));

@@ -147,7 +147,8 @@ TEST(EcuReplay, LockstepStepsOnEverySyncStepAndStops) {
   Box b(log);
   auto core = std::make_unique<ecu::EcuCore>();
   ecu::ReplayStats st{};
-  EXPECT_EQ(ecu::ecu_replay(*core, config(ecu::EcuClock::kLockstep), b.port, ecu::ReplayProbe{}, st), ecu::ReplayEnd::kStop);
+  EXPECT_EQ(ecu::ecu_replay(*core, config(ecu::EcuClock::kLockstep), b.port, ecu::ReplayProbe{}, st),
+            ecu::ReplayEnd::kStop);
   EXPECT_EQ(st.steps, 3U);
   EXPECT_EQ(st.frames_read, 5U);
   EXPECT_EQ(st.frames_ecu, 4U);

@@ -39,10 +39,10 @@ enum class ReplayPhase : std::uint8_t {
 
 /// Observer of the loop (the image's instruction counter); null members are not called.
 struct ReplayProbe {
-  void* self = nullptr;                                          ///< observer state
-  void (*begin)(void* self, ReplayPhase p) = nullptr;            ///< a phase starts
-  void (*end)(void* self, ReplayPhase p) = nullptr;              ///< a phase ends
-  void (*step_done)(void* self, std::uint32_t step) = nullptr;   ///< step's frames were sent
+  void* self = nullptr;                                         ///< observer state
+  void (*begin)(void* self, ReplayPhase p) = nullptr;           ///< a phase starts
+  void (*end)(void* self, ReplayPhase p) = nullptr;             ///< a phase ends
+  void (*step_done)(void* self, std::uint32_t step) = nullptr;  ///< step's frames were sent
 };
 
 /// Why a replay ended.

@@ -18,13 +18,18 @@
 
 namespace {
 
-std::size_t file_read(void* self, char* buf, std::size_t cap) { return std::fread(buf, 1U, cap, static_cast<std::FILE*>(self)); }
+std::size_t file_read(void* self, char* buf, std::size_t cap) {
+  return std::fread(buf, 1U, cap, static_cast<std::FILE*>(self));
+}
 bool file_write(void* self, const char* buf, std::size_t len) {
   return std::fwrite(buf, 1U, len, static_cast<std::FILE*>(self)) == len;
 }
 
 int usage(const char* msg) {
-  std::fprintf(stderr, "ecu_can_replay: %s\nusage: ecu_can_replay <in.log> <out.log> <key file> <config word> <lockstep|realtime>\n", msg);
+  std::fprintf(
+      stderr,
+      "ecu_can_replay: %s\nusage: ecu_can_replay <in.log> <out.log> <key file> <config word> <lockstep|realtime>\n",
+      msg);
   return 2;
 }
 
@@ -40,8 +45,8 @@ int main(int argc, char** argv) {
   const std::string clock = argv[5];
   if (clock != "lockstep" && clock != "realtime") { return usage("clock must be lockstep or realtime"); }
   const std::uint32_t kind = word & 0xFFU, q = (word >> 8U) & 0xFFU, preset = (word >> 16U) & 0xFFU;
-  if (kind > static_cast<std::uint32_t>(ControllerKind::kCutinAware) || q > static_cast<std::uint32_t>(kMaxDelaySteps) ||
-      preset > 1U) {
+  if (kind > static_cast<std::uint32_t>(ControllerKind::kCutinAware) ||
+      q > static_cast<std::uint32_t>(kMaxDelaySteps) || preset > 1U) {
     return usage("config word rejected (kind, q or preset)");
   }
   hal::ScopedMac mac;
@@ -80,12 +85,14 @@ int main(int argc, char** argv) {
   const bool read_error = std::ferror(in) != 0;
   std::fclose(in);
   const bool closed = std::fclose(out) == 0;
-  std::printf("ecu_can_replay: replay_end=%s mailbox_error=%s log_line=%u frames_read=%u frames_ecu=%u frames_sent=%u "
-              "steps=%u resets=%u\n",
-              ecu::replay_end_name(end), target::mailbox_error_name(box->error), box->line, stats.frames_read,
-              stats.frames_ecu, stats.frames_sent, stats.steps, stats.resets);
+  std::printf(
+      "ecu_can_replay: replay_end=%s mailbox_error=%s log_line=%u frames_read=%u frames_ecu=%u frames_sent=%u "
+      "steps=%u resets=%u\n",
+      ecu::replay_end_name(end), target::mailbox_error_name(box->error), box->line, stats.frames_read, stats.frames_ecu,
+      stats.frames_sent, stats.steps, stats.resets);
   if (box->error == target::MailboxError::kBadLine) {
-    std::fprintf(stderr, "ecu_can_replay: %s line %u: %s\n", argv[1], box->line, hal::candump_status_name(box->parse_status));
+    std::fprintf(stderr, "ecu_can_replay: %s line %u: %s\n", argv[1], box->line,
+                 hal::candump_status_name(box->parse_status));
   }
   const bool log_ok = end == ecu::ReplayEnd::kEndOfLog || end == ecu::ReplayEnd::kStop;
   if (!log_ok || read_error || !flushed || !closed) { return end == ecu::ReplayEnd::kInitFailed ? 2 : 1; }
