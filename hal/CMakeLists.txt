@@ -58,6 +58,7 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING)
   add_library(ecodrive_hal_linux STATIC
     linux/socketcan.cpp
+    linux/rx_drain.cpp
     linux/inproc_bus.cpp
     linux/candump_file.cpp
     linux/key_file.cpp)

@@ -10,9 +10,12 @@
 #include <sys/time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
+
+#include "ecodrive_hal/messages.hpp"
 
 namespace ecodrive::hal {
 
@@ -85,19 +88,39 @@ std::uint64_t clock_us(clockid_t id) {
 
 std::uint64_t socketcan_now_us() { return clock_us(CLOCK_MONOTONIC); }
 
-std::uint64_t socketcan_to_monotonic_us(std::uint64_t realtime_us, std::uint64_t& previous_us, bool& converted) {
+std::uint64_t socketcan_to_monotonic_us(std::uint64_t realtime_us, std::uint64_t realtime_now_us,
+                                        std::uint64_t monotonic_now_us, std::uint64_t& previous_us, bool& converted) {
   // Age of the stamp measured on the wall clock right now, applied to the monotonic clock. A wall
   // clock step between the kernel's stamp and this read shows as a negative or implausibly large
   // age: then the read time itself is used (off by at most the drain period).
-  const std::uint64_t mono_now = clock_us(CLOCK_MONOTONIC);
-  const std::uint64_t rt_now = clock_us(CLOCK_REALTIME);
   constexpr std::uint64_t kMaxAgeUs = 1000000U;
-  converted = realtime_us != 0U && realtime_us <= rt_now && rt_now - realtime_us <= kMaxAgeUs &&
-              rt_now - realtime_us <= mono_now;
-  std::uint64_t t = converted ? mono_now - (rt_now - realtime_us) : mono_now;
+  converted = realtime_us != 0U && realtime_us <= realtime_now_us && realtime_now_us - realtime_us <= kMaxAgeUs &&
+              realtime_now_us - realtime_us <= monotonic_now_us;
+  std::uint64_t t = converted ? monotonic_now_us - (realtime_now_us - realtime_us) : monotonic_now_us;
   if (t < previous_us) { t = previous_us; }  // frames leave the socket in order: never backwards
   previous_us = t;
   return t;
+}
+
+std::uint64_t socketcan_to_monotonic_us(std::uint64_t realtime_us, std::uint64_t& previous_us, bool& converted) {
+  const std::uint64_t mono_now = clock_us(CLOCK_MONOTONIC);
+  const std::uint64_t rt_now = clock_us(CLOCK_REALTIME);
+  return socketcan_to_monotonic_us(realtime_us, rt_now, mono_now, previous_us, converted);
+}
+
+bool socketcan_filters_for(std::uint8_t nodes, SocketCanConfig& config) {
+  SocketCanFilter filters[kSocketCanMaxFilters] = {};
+  std::size_t n = 0;
+  for (const MessageSpec& m : kMessages) {
+    if ((m.receivers & nodes) == 0U) { continue; }
+    if (n == kSocketCanMaxFilters) { return false; }
+    filters[n] = SocketCanFilter{m.id, 0x7FFU, false};
+    ++n;
+  }
+  if (n == 0U) { return false; }
+  std::copy(filters, filters + n, config.filters);
+  config.num_filters = n;
+  return true;
 }
 
 SocketCan::~SocketCan() { close(); }
@@ -179,6 +202,8 @@ void SocketCan::close() {
     ::close(fd_);
     fd_ = -1;
   }
+  pending_next_ = 0;  // frames of a closed socket are not handed out after a reopen
+  pending_count_ = 0;
 }
 
 PortStatus SocketCan::reopen() {
@@ -233,42 +258,65 @@ PortStatus SocketCan::send(const CanFrame& f) {
   return fail(n < 0 ? errno : EIO);
 }
 
-PortStatus SocketCan::receive(CanFrame& f) {
+BatchRead SocketCan::read_batch(CanFrame* out, std::size_t capacity) {
+  BatchRead r{};
   if (fd_ < 0) {
-    return PortStatus::kClosed;
+    r.status = PortStatus::kClosed;
+    return r;
   }
-  // Bounded: consume at most this many error frames per call before returning kEmpty.
-  for (int attempt = 0; attempt < 64; ++attempt) {
-    canfd_frame cf{};
-    iovec iov{&cf, sizeof(cf)};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t))];
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control;
-    msg.msg_controllen = sizeof(control);
-    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
-    if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK) {
-        return PortStatus::kEmpty;
-      }
-      if (errno == EINTR) {
-        continue;
-      }
-      return fail(errno);
+  const std::size_t want = (capacity < kSocketCanBatch) ? capacity : kSocketCanBatch;
+  if (out == nullptr || want == 0U) {
+    r.status = PortStatus::kIoError;
+    return r;
+  }
+  for (std::size_t i = 0; i < want; ++i) {
+    iov_[i] = iovec{&slots_[i].frame, sizeof(canfd_frame)};
+    msgs_[i] = mmsghdr{};
+    msgs_[i].msg_hdr.msg_iov = &iov_[i];
+    msgs_[i].msg_hdr.msg_iovlen = 1;
+    msgs_[i].msg_hdr.msg_control = slots_[i].control;
+    msgs_[i].msg_hdr.msg_controllen = sizeof(slots_[i].control);
+  }
+  int got = -1;
+  for (int attempt = 0; attempt < 4 && got < 0; ++attempt) {  // bounded EINTR retries
+    got = ::recvmmsg(fd_, msgs_, static_cast<unsigned>(want), MSG_DONTWAIT, nullptr);
+    if (got < 0 && errno != EINTR) { break; }
+  }
+  ++stats_.rx_reads;
+  if (got < 0) {
+    if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) {
+      r.status = PortStatus::kEmpty;
+      return r;
     }
-    const bool fd = n == static_cast<ssize_t>(CANFD_MTU);
-    if ((!fd && n != static_cast<ssize_t>(CAN_MTU)) || cf.len > (fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN) ||
-        (fd && !can_fd_length_ok(cf.len))) {
-      return fail(EPROTO);
+    r.status = fail(errno);
+    return r;
+  }
+  if (got == 0) {
+    r.status = PortStatus::kEmpty;
+    return r;
+  }
+  r.status = PortStatus::kOk;
+  r.messages = static_cast<std::size_t>(got);
+  ++stats_.rx_batches;
+  if (r.messages > stats_.rx_max_batch) { stats_.rx_max_batch = r.messages; }
+  // One pair of clock reads converts the whole batch (the frames were queued before this call).
+  const std::uint64_t mono_now = clock_us(CLOCK_MONOTONIC);
+  const std::uint64_t rt_now = clock_us(CLOCK_REALTIME);
+  for (std::size_t i = 0; i < r.messages; ++i) {
+    msghdr& msg = msgs_[i].msg_hdr;
+    const canfd_frame& cf = slots_[i].frame;
+    const auto n = static_cast<std::size_t>(msgs_[i].msg_len);
+    const bool fd = n == CANFD_MTU;
+    if ((!fd && n != CAN_MTU) || cf.len > (fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN) || (fd && !can_fd_length_ok(cf.len))) {
+      static_cast<void>(fail(EPROTO));  // a malformed message is counted and skipped, never delivered
+      continue;
     }
     std::uint64_t t_us = 0;
     for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
       if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMP) {
         timeval tv{};
         std::memcpy(&tv, CMSG_DATA(c), sizeof(tv));
-        t_us = static_cast<std::uint64_t>(tv.tv_sec) * 1000000U +
-               static_cast<std::uint64_t>(tv.tv_usec);
+        t_us = static_cast<std::uint64_t>(tv.tv_sec) * 1000000U + static_cast<std::uint64_t>(tv.tv_usec);
       } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
         std::uint32_t drops = 0;
         std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
@@ -277,49 +325,86 @@ PortStatus SocketCan::receive(CanFrame& f) {
       }
     }
     bool converted = false;
-    t_us = socketcan_to_monotonic_us(t_us, last_rx_us_, converted);
+    t_us = socketcan_to_monotonic_us(t_us, rt_now, mono_now, last_rx_us_, converted);
     if (!converted) { ++stats_.rx_stamp_fallbacks; }
-    CanFrame out{};
-    out.timestamp_us = t_us;
-    out.dlc = cf.len;
-    std::memcpy(out.data, cf.data, cf.len);
-    if (fd) { out.flags = static_cast<std::uint8_t>(kCanFlagFd | (((cf.flags & CANFD_BRS) != 0U) ? kCanFlagBrs : 0U)); }
+    CanFrame f{};
+    f.timestamp_us = t_us;
+    f.dlc = cf.len;
+    std::memcpy(f.data, cf.data, cf.len);
+    if (fd) { f.flags = static_cast<std::uint8_t>(kCanFlagFd | (((cf.flags & CANFD_BRS) != 0U) ? kCanFlagBrs : 0U)); }
     if ((cf.can_id & CAN_ERR_FLAG) != 0U) {
-      out.flags = kCanFlagError;  // error frames are classic frames
-      out.id = cf.can_id & CAN_ERR_MASK;
+      f.flags = kCanFlagError;  // error frames are classic frames
+      f.id = cf.can_id & CAN_ERR_MASK;
       ++stats_.rx_error_frames;
-      const ErrorFrameInfo e = decode_error_frame(out);
+      const ErrorFrameInfo e = decode_error_frame(f);
       const CanBusState before = state_;
       state_ = next_bus_state(state_, e);
-      if (state_ == CanBusState::kBusOff && before != CanBusState::kBusOff) {
-        ++stats_.bus_off_events;
-      }
+      if (state_ == CanBusState::kBusOff && before != CanBusState::kBusOff) { ++stats_.bus_off_events; }
       if (state_ == CanBusState::kErrorPassive && before != CanBusState::kErrorPassive) {
         ++stats_.error_passive_events;
       }
-      if (e.restarted) {
-        ++stats_.restarts;
-      }
-      if (config_.deliver_error_frames) {
-        f = out;
-        return PortStatus::kOk;
-      }
+      if (e.restarted) { ++stats_.restarts; }
+      if (config_.deliver_error_frames) { out[r.frames++] = f; }
       continue;
     }
     if ((cf.can_id & CAN_EFF_FLAG) != 0U) {
-      out.flags = static_cast<std::uint8_t>(out.flags | kCanFlagExtended);
-      out.id = cf.can_id & CAN_EFF_MASK;
+      f.flags = static_cast<std::uint8_t>(f.flags | kCanFlagExtended);
+      f.id = cf.can_id & CAN_EFF_MASK;
     } else {
-      out.id = cf.can_id & CAN_SFF_MASK;
+      f.id = cf.can_id & CAN_SFF_MASK;
     }
-    if ((cf.can_id & CAN_RTR_FLAG) != 0U) {
-      out.flags = static_cast<std::uint8_t>(out.flags | kCanFlagRtr);
-    }
+    if ((cf.can_id & CAN_RTR_FLAG) != 0U) { f.flags = static_cast<std::uint8_t>(f.flags | kCanFlagRtr); }
     ++stats_.rx_frames;
-    f = out;
-    return PortStatus::kOk;
+    out[r.frames++] = f;
   }
-  return PortStatus::kEmpty;
+  return r;
+}
+
+PortStatus SocketCan::receive(CanFrame& f) {
+  if (fd_ < 0) {
+    return PortStatus::kClosed;
+  }
+  // Bounded: at most two batches (64 messages) of consumed error frames per call before kEmpty.
+  for (int attempt = 0; attempt < 2 && pending_next_ == pending_count_; ++attempt) {
+    pending_next_ = 0;
+    pending_count_ = 0;
+    const BatchRead r = read_batch(pending_, kSocketCanBatch);
+    if (r.status != PortStatus::kOk) { return r.status; }
+    pending_count_ = r.frames;
+  }
+  if (pending_next_ == pending_count_) {
+    return PortStatus::kEmpty;
+  }
+  f = pending_[pending_next_];
+  ++pending_next_;
+  return PortStatus::kOk;
+}
+
+namespace {
+BatchRead socketcan_read_batch(void* self, CanFrame* out, std::size_t capacity) {
+  return static_cast<SocketCan*>(self)->read_batch(out, capacity);
+}
+}  // namespace
+
+DrainResult SocketCan::drain(const FrameSink& sink, std::size_t max_batches) {
+  DrainResult d{};
+  if (fd_ < 0) {
+    d.status = PortStatus::kClosed;
+    return d;
+  }
+  if (sink.on_frame == nullptr) {
+    d.status = PortStatus::kIoError;
+    return d;
+  }
+  const std::size_t buffered = pending_count_ - pending_next_;
+  for (std::size_t i = pending_next_; i < pending_count_; ++i) { sink.on_frame(sink.self, pending_[i]); }
+  pending_next_ = 0;
+  pending_count_ = 0;
+  const BatchSource src{this, &socketcan_read_batch};
+  d = drain_batches(src, sink, pending_, kSocketCanBatch, max_batches);
+  d.frames += buffered;
+  if (d.limited) { ++stats_.rx_drain_limited; }
+  return d;
 }
 
 namespace {

@@ -163,10 +163,11 @@ int main(int argc, char** argv) {
 
   hal::SocketCanConfig cc{};
   std::strncpy(cc.ifname, ifname.c_str(), sizeof cc.ifname - 1);
-  cc.filters[0] = hal::SocketCanFilter{hal::kSilSyncId, 0x7FFU, false};
-  cc.filters[1] = hal::SocketCanFilter{hal::kEgoStateId, 0x7FFU, false};
-  cc.filters[2] = hal::SocketCanFilter{hal::kObjectIds[0], 0x7F8U, false};
-  cc.num_filters = 3;
+  // Kernel filters: only the ids the DBC names the ECU as receiver of reach this process.
+  if (!hal::socketcan_filters_for(hal::node_bit(hal::NodeId::kEcu), cc)) {
+    std::fprintf(stderr, "ecu: the DBC's ECU receive set does not fit %zu filters\n", hal::kSocketCanMaxFilters);
+    return 1;
+  }
   hal::SocketCan can;
   if (can.open(cc) != hal::PortStatus::kOk) {
     std::fprintf(stderr, "ecu: cannot open %s (%s)\n", ifname.c_str(), std::strerror(can.stats().last_errno));
@@ -208,6 +209,9 @@ int main(int argc, char** argv) {
     for (int i = 0; i < tx.count; ++i) { static_cast<void>(send_retry(can, tx.frames[i])); }
   };
 
+  const hal::FrameSink sink{core.get(), [](void* self, const hal::CanFrame& f) {
+                               static_cast<void>(ecu::ecu_on_frame(*static_cast<ecu::EcuCore*>(self), f));
+                             }};
   const std::uint64_t start = ecu::monotonic_ns();
   if (lockstep) {
     std::uint64_t last_frame = start;
@@ -249,19 +253,25 @@ int main(int argc, char** argv) {
       ecu::sleep_until_ns(deadline);
       const std::uint64_t late = ecu::monotonic_ns() - deadline;
       if (late / 1000U > cycles.max_lateness_us) { cycles.max_lateness_us = late / 1000U; }
-      hal::CanFrame f{};
-      hal::PortStatus st = hal::PortStatus::kOk;
-      while ((st = can.receive(f)) == hal::PortStatus::kOk) { static_cast<void>(ecu::ecu_on_frame(*core, f)); }
-      keep_port(st);
+      // Drain the socket: batches of recvmmsg until it is empty, at most kSocketCanMaxBatches.
+      const std::uint64_t d0 = ecu::monotonic_ns();
+      const hal::DrainResult d = can.drain(sink);
+      cycles.add_drain(d.frames, d.batches, d.limited, (ecu::monotonic_ns() - d0) / 1000U);
+      keep_port(d.status);
       if (j % 10U == 0U) { run_step(0.1 * static_cast<double>(j / 10U), hal::socketcan_now_us(), deadline + 10U * tick); }
-      // Missed ticks are skipped (absolute schedule kept); a skipped control tick is an overrun.
+      // Missed drain ticks are skipped (absolute schedule kept; the next drain takes their frames).
+      // A control tick is never skipped while its 100 ms period lasts: it runs late, and counts as
+      // an overrun only if it ends after its deadline; one whose whole period passed is skipped
+      // and is an overrun.
       const std::uint64_t now = ecu::monotonic_ns();
       while (now > start + (j + 1U) * tick + tick) {
-        ++j;
-        if (j % 10U == 0U) {
+        const std::uint64_t next = j + 1U;
+        if (next % 10U == 0U) {
+          if (now < start + (next + 10U) * tick) { break; }  // still inside its period: run it late
           ++cycles.overruns;
           ++core->stats.overruns;  // reported on the next Heartbeat
         }
+        ++j;
       }
     }
   }
@@ -275,6 +285,26 @@ int main(int argc, char** argv) {
               s.steps, s.normal_steps, s.degraded_steps, s.fallback_steps, s.qp_failed_steps, s.state_changes, med,
               p99, worst, cycles.overruns, static_cast<unsigned long long>(cycles.max_lateness_us), s.accepted,
               hal::rejected_frames(r), r.timeout, r.lost_frames, s.sync_gaps, restarts, reopens, ecu::rt_describe(rt).c_str());
+  if (!lockstep) {
+    // Receive path per 10 ms tick, kernel drops, and which messages went INVALID (DBC order).
+    const hal::SocketCanStats& cs = can.stats();
+    std::printf("ecu rx: ticks=%llu frames=%llu frames_per_tick_mean=%.2f frames_per_tick_max=%llu "
+                "batches_per_tick_max=%llu max_batch=%llu reads=%llu limited_ticks=%llu drain_us_max=%llu "
+                "kernel_drops=%llu io_errors=%llu invalid_events=",
+                static_cast<unsigned long long>(cycles.rx_ticks), static_cast<unsigned long long>(cycles.rx_frames),
+                cycles.rx_ticks == 0U ? 0.0 : static_cast<double>(cycles.rx_frames) / static_cast<double>(cycles.rx_ticks),
+                static_cast<unsigned long long>(cycles.rx_frames_max), static_cast<unsigned long long>(cycles.rx_batches_max),
+                static_cast<unsigned long long>(cs.rx_max_batch), static_cast<unsigned long long>(cs.rx_reads),
+                static_cast<unsigned long long>(cycles.rx_limited_ticks), static_cast<unsigned long long>(cycles.rx_drain_us_max),
+                static_cast<unsigned long long>(cs.rx_kernel_drops), static_cast<unsigned long long>(cs.io_errors));
+    const char* sep = "";
+    for (std::size_t i = 0; i < hal::kNumMessages; ++i) {
+      if (core->rx.msgs[i].invalid_events == 0U) { continue; }
+      std::printf("%s%s:%u", sep, hal::kMessages[i].name, core->rx.msgs[i].invalid_events);
+      sep = ",";
+    }
+    std::printf("%s\n", *sep == '\0' ? "none" : "");
+  }
   if (stats_file != nullptr) {
     std::fprintf(stats_file, "steps=%u\nexec_median_us=%.0f\nexec_p99_us=%.0f\nexec_worst_us=%.0f\noverruns=%u\nrejected=%u\n",
                  s.steps, med, p99, worst, cycles.overruns, hal::rejected_frames(r));

@@ -88,6 +88,12 @@ struct SocketRun {
   std::uint32_t send_failures = 0;
   std::uint32_t ecu_timeouts = 0;  // lockstep steps without an answer
   std::uint32_t rx_rejected = 0;   // frames from the ECU the vehicle's receiver rejected
+  // Real time: the SIL's own 10 ms ticks (a late SIL delays the ECU's inputs, not the ECU).
+  std::uint64_t ticks = 0;          // ticks run
+  std::uint64_t late_max_us = 0;    // largest wake-up lateness after a tick's deadline
+  std::uint64_t late_ticks = 0;     // ticks woken more than 5 ms late
+  std::uint64_t tick_work_max_us = 0;  // longest tick: receive, vehicle step, sensor and babble frames
+  std::uint64_t sensor_skips = 0;   // sensor frames (EgoState or the object list) skipped: tick too late
 };
 
 // The SIL over SocketCAN (the ECU is another process).
@@ -97,10 +103,11 @@ bool run_socketcan(const silcan::ScenarioFile& sf, const std::string& ifname, bo
                    silcan::FaultStats& fstats, SocketRun& sr, std::string& error) {
   hal::SocketCanConfig cc{};
   std::strncpy(cc.ifname, ifname.c_str(), sizeof cc.ifname - 1);
-  cc.filters[0] = hal::SocketCanFilter{hal::kControllerOutputId, 0x7FFU, false};
-  cc.filters[1] = hal::SocketCanFilter{hal::kHeartbeatId, 0x7FFU, false};
-  cc.filters[2] = hal::SocketCanFilter{hal::kEcuDiagId, 0x7FFU, false};
-  cc.num_filters = 3;
+  // Kernel filters: only the ids the DBC names the SIL's nodes (vehicle, fusion, SIL) receivers of.
+  if (!hal::socketcan_filters_for(silcan::kSilNodes, cc)) {
+    error = "the DBC's SIL receive set does not fit the socket's filters";
+    return false;
+  }
   hal::SocketCan can;
   if (can.open(cc) != hal::PortStatus::kOk) {
     error = "cannot open " + ifname + " (" + std::strerror(can.stats().last_errno) + ")";
@@ -199,8 +206,16 @@ bool run_socketcan(const silcan::ScenarioFile& sf, const std::string& ifname, bo
     const std::uint64_t start = ecu::monotonic_ns();
     const std::uint64_t t0_us = hal::socketcan_now_us();
     int k = 0;
+    std::uint64_t last_ego_us = 0, last_obj_us = 0;
+    const std::uint64_t ego_half_us = hal::message_spec(hal::MessageIndex::kEgoState).cycle_ms * 500ULL;
+    const std::uint64_t obj_half_us = hal::message_spec(hal::MessageIndex::kObject_0).cycle_ms * 500ULL;
     for (std::uint64_t j = 0; !silcan::node_done(*node); ++j) {
       ecu::sleep_until_ns(start + j * tick);
+      const std::uint64_t woke = ecu::monotonic_ns();
+      const std::uint64_t late_us = (woke - (start + j * tick)) / 1000U;
+      sr.late_max_us = std::max(sr.late_max_us, late_us);
+      if (late_us > 5000U) { ++sr.late_ticks; }
+      ++sr.ticks;
       const std::uint64_t t_us = hal::socketcan_now_us() - t0_us;
       take(0U);
       if (j % 10U == 0U && j >= 10U) {
@@ -209,8 +224,18 @@ bool run_socketcan(const silcan::ScenarioFile& sf, const std::string& ifname, bo
         node->step_start_us = t_us;
         k = node->world.k;
       }
-      const unsigned which = ((j % 2U == 0U) ? 1U : 0U) | ((j % 5U == 0U) ? 2U : 0U);
-      if (which != 0U) { sensors(k, t_us, which, j % 10U == 0U); }
+      const unsigned due = ((j % 2U == 0U) ? 1U : 0U) | ((j % 5U == 0U) ? 2U : 0U);
+      // A well-behaved sender: a tick run late (the SIL descheduled) never sends a message less
+      // than half its cycle after the previous one (the ECU would take it for a second sender,
+      // "too early"); that frame is skipped instead (a loss the receiver's timeout covers).
+      const std::uint64_t now_us = hal::socketcan_now_us();
+      unsigned which = due;
+      if ((due & 1U) != 0U && last_ego_us != 0U && now_us - last_ego_us < ego_half_us) { which &= ~1U; ++sr.sensor_skips; }
+      if ((due & 2U) != 0U && last_obj_us != 0U && now_us - last_obj_us < obj_half_us) { which &= ~2U; ++sr.sensor_skips; }
+      if ((which & 1U) != 0U) { last_ego_us = now_us; }
+      if ((which & 2U) != 0U) { last_obj_us = now_us; }
+      if (due != 0U) { sensors(k, t_us, which, j % 10U == 0U); }
+      sr.tick_work_max_us = std::max(sr.tick_work_max_us, (ecu::monotonic_ns() - woke) / 1000U);
     }
   }
   silcan::node_finish(*node);
@@ -500,6 +525,12 @@ int main(int argc, char** argv) {
       return 1;
     }
     frames = sr.frames;
+    if (realtime) {
+      std::fprintf(stderr, "sil rt: ticks=%llu late_max_us=%llu late_ticks_over_5ms=%llu tick_work_max_us=%llu sensor_skips=%llu babbled=%u\n",
+                   static_cast<unsigned long long>(sr.ticks), static_cast<unsigned long long>(sr.late_max_us),
+                   static_cast<unsigned long long>(sr.late_ticks), static_cast<unsigned long long>(sr.tick_work_max_us),
+                   static_cast<unsigned long long>(sr.sensor_skips), fs.babbled);
+    }
     char buf[512];
     std::snprintf(buf, sizeof buf,
                   " cmd_missing=%u ecu_timeouts=%u send_failures=%u max_step_time_us=%u ecu_fallback_cmds=%u "

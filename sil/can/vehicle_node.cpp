@@ -47,9 +47,7 @@ bool node_init(VehicleNode& n, const sil::Scenario& sc, ControllerKind kind, boo
   n.kind = kind;
   n.lockstep = lockstep;
   // The SIL plays the vehicle, the sensor fusion and the lockstep master (DBC senders).
-  n.tx = hal::tx_for(
-      hal::node_bit(hal::NodeId::kVehicle) | hal::node_bit(hal::NodeId::kFusion) | hal::node_bit(hal::NodeId::kSil),
-      mac);
+  n.tx = hal::tx_for(kSilNodes, mac);
   hal::ReceiverConfig rc{};
   rc.expected_mask = hal::kVehicleExpectedMask;
   rc.mac = mac;

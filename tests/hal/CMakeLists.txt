@@ -6,7 +6,7 @@ target_compile_definitions(hal_dbc_tables_test PRIVATE
 ecodrive_add_gtest(hal_e2e_test SOURCES test_e2e.cpp LIBS ecodrive_hal_linux)
 ecodrive_add_gtest(hal_receiver_test SOURCES test_receiver.cpp LIBS ecodrive_hal_linux)
 ecodrive_add_gtest(hal_secoc_test SOURCES test_secoc.cpp LIBS ecodrive_hal_linux)
-ecodrive_add_gtest(hal_linux_test SOURCES test_inproc_bus.cpp test_candump.cpp test_socketcan.cpp
+ecodrive_add_gtest(hal_linux_test SOURCES test_inproc_bus.cpp test_candump.cpp test_socketcan.cpp test_rx_drain.cpp
   test_bus_integration.cpp
   LIBS ecodrive_hal_linux)
 

@@ -47,6 +47,7 @@ class Signal:
     max_text: str
     comment: str = ""
     values: dict = field(default_factory=dict)
+    receivers: list = field(default_factory=list)
 
     def raw_limits(self):
         """Raw integer range of the declared physical range (rounded inward is an error)."""
@@ -74,6 +75,13 @@ class Message:
     signals: list = field(default_factory=list)
     comment: str = ""
     attributes: dict = field(default_factory=dict)
+
+    def receivers(self):
+        """Nodes named as receiver of any of the message's signals, in first-seen order."""
+        out = []
+        for s in self.signals:
+            out += [r for r in s.receivers if r not in out]
+        return out
 
     def signal(self, name):
         for s in self.signals:
@@ -142,6 +150,7 @@ def load(path):
                 sig = Signal(g[0], int(g[1]), int(g[2]), g[3] == "1", g[4] == "-",
                              float(g[5]), float(g[6]), float(g[7]), float(g[8]), g[9],
                              g[5].strip(), g[6].strip(), g[7].strip(), g[8].strip())
+                sig.receivers = [r for r in re.split(r"[\s,]+", g[10].strip()) if r]
                 if any(s.name == sig.name for s in current.signals):
                     raise DbcError(f"duplicate signal {sig.name}")
                 current.signals.append(sig)

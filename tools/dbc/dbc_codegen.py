@@ -308,11 +308,18 @@ def generate(db, dbc_name):
                                f"0 <= MaxError < Window (got {win}, {mok}, {mer})")
         if msg.sender not in db.nodes:
             raise dbc.DbcError(f"{msg.name}: sender {msg.sender} is not a node of BU_")
+        rx_nodes = [r for r in msg.receivers() if r != "Vector__XXX"]
+        for r in rx_nodes:
+            if r not in db.nodes:
+                raise dbc.DbcError(f"{msg.name}: receiver {r} is not a node of BU_")
+        if not rx_nodes:
+            raise dbc.DbcError(f"{msg.name}: no receiver node (every message needs one for the RX filters)")
+        rx_bits = sum(1 << db.nodes.index(r) for r in rx_nodes)
         flags, fv, mac = check_secoc(db, msg)
         c(f'    {{"{msg.name}", 0x{msg.frame_id:03X}U, {msg.dlc}, {did}U, {cyc}U, '
           f'{table_of[msg.name]}, {len(codec_signals(msg))}, '
-          f'{db.nodes.index(msg.sender)}U, {{{win}U, {mok}U, {mer}U}}, 0x{flags:02X}U, {fv}U, {mac}U}},'
-          f'  // sender {msg.sender}')
+          f'{db.nodes.index(msg.sender)}U, 0x{rx_bits:02X}U, {{{win}U, {mok}U, {mer}U}}, 0x{flags:02X}U, {fv}U, {mac}U}},'
+          f'  // sender {msg.sender}, receivers {",".join(rx_nodes)}')
     c("};")
     c("")
     c("const char* node_name(NodeId n) {")

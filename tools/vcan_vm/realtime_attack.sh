@@ -47,7 +47,7 @@ script="$out/attack.sh"
 } > "$script"
 # Skip only when this machine offers no vcan at all; any other runner error is a failure.
 if ! "$HERE/probe.sh" >/dev/null 2>&1; then echo "SKIP: no native vcan and the VM cannot run here" >&2; exit 77; fi
-"$HERE/run_in_vm.sh" --quiet --clean --timeout 400 --bin "$ECU" --bin "$SIL" \
+"$HERE/run_in_vm.sh" --quiet --clean --smp "${RT_VM_SMP:-2}" --timeout 400 --bin "$ECU" --bin "$SIL" \
   --file "$REPO/sil/scenarios/cutin_front_leader.scn" --file "$REPO/sil/keys/secoc_test.key" --file "$script" --out "$out/vm" -- 'sh attack.sh'
 rc=$?
 if [[ $rc -ne 0 ]]; then echo "realtime_attack: VM run failed (rc $rc, see $out/vm)" >&2; exit 1; fi

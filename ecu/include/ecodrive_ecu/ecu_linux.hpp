@@ -30,8 +30,25 @@ struct CycleStats {
   std::vector<std::uint32_t> exec_us;  ///< one per control step
   std::uint32_t overruns = 0;          ///< cycles that ended after their deadline or were skipped
   std::uint64_t max_lateness_us = 0;   ///< largest wake-up lateness after a deadline
+  std::uint64_t rx_ticks = 0;          ///< receive drains (one per 10 ms tick)
+  std::uint64_t rx_frames = 0;         ///< frames drained in all ticks
+  std::uint64_t rx_frames_max = 0;     ///< most frames one tick drained
+  std::uint64_t rx_batches = 0;        ///< batched reads that returned frames, all ticks
+  std::uint64_t rx_batches_max = 0;    ///< most batched reads in one tick
+  std::uint64_t rx_limited_ticks = 0;  ///< ticks whose drain stopped at its batch bound
+  std::uint64_t rx_drain_us_max = 0;   ///< longest drain of one tick (frames handled included) [us]
   /// Record one cycle.
   void add(std::uint32_t us) { exec_us.push_back(us); }
+  /// Record one tick's drain: frames, batched reads, whether the bound stopped it, its duration [us].
+  void add_drain(std::uint64_t frames, std::uint64_t batches, bool limited, std::uint64_t us) {
+    ++rx_ticks;
+    rx_frames += frames;
+    rx_batches += batches;
+    rx_frames_max = frames > rx_frames_max ? frames : rx_frames_max;
+    rx_batches_max = batches > rx_batches_max ? batches : rx_batches_max;
+    rx_drain_us_max = us > rx_drain_us_max ? us : rx_drain_us_max;
+    if (limited) { ++rx_limited_ticks; }
+  }
   /// Median, 99th percentile and worst execution time [us] (0 if empty).
   void summary(double& median, double& p99, double& worst) const;
 };

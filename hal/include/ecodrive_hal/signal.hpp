@@ -69,6 +69,7 @@ struct MessageSpec {
   const SignalSpec* signals;   ///< signals in DBC order
   std::uint8_t num_signals;    ///< number of signals
   std::uint8_t sender;         ///< NodeId (DBC BO_ sender) of the only node allowed to send it
+  std::uint8_t receivers;      ///< node set (node_bit of NodeId) named as receivers of its signals (SG_)
   E2eSmParams sm;              ///< E2E state machine parameters
   std::uint8_t flags;          ///< CanFrame flags of the message (kCanFlagFd, kCanFlagBrs; 0: classic)
   std::uint8_t freshness_bits;  ///< SecOC freshness value in bytes 8.. (DBC SecOCFreshnessLength; 0: none)

@@ -1,12 +1,19 @@
 #pragma once
 // SocketCAN backend of CanPort (Linux only): raw CAN socket, id filters, error frames with
-// bus-off / error-passive tracking, kernel drop counting, clean reopen.
+// bus-off / error-passive tracking, kernel drop counting, clean reopen; batched reads (recvmmsg)
+// into fixed buffers, drained each cycle within a bound (rx_drain.hpp).
+
+#include <linux/can.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <sys/uio.h>
 
 #include <cstddef>
 #include <cstdint>
 
 #include "ecodrive_hal/can_frame.hpp"
 #include "ecodrive_hal/can_port.hpp"
+#include "ecodrive_hal_linux/rx_drain.hpp"
 
 namespace ecodrive::hal {
 
@@ -21,6 +28,11 @@ struct SocketCanFilter {
 /// Largest number of receive filters.
 constexpr std::size_t kSocketCanMaxFilters = 32;
 
+/// Messages one recvmmsg call takes at most (the fixed receive buffers of a SocketCan).
+constexpr std::size_t kSocketCanBatch = 32;
+/// Batches one SocketCan::drain takes at most by default: 8 x 32 = 256 messages per call, more
+/// than a 500 kbit/s bus carries in a 10 ms cycle (about 110 of the shortest classic frames).
+constexpr std::size_t kSocketCanMaxBatches = 8;
 /// How to open a SocketCAN port.
 struct SocketCanConfig {
   char ifname[16] = {};                              ///< interface, e.g. "vcan0"
@@ -72,6 +84,10 @@ struct SocketCanStats {
   std::uint64_t restarts = 0;           ///< controller restarts reported
   std::uint64_t rx_kernel_drops = 0;    ///< frames the kernel dropped for a full socket buffer
                                         ///< (SO_RXQ_OVFL; known when the next frame arrives)
+  std::uint64_t rx_reads = 0;           ///< recvmmsg calls (batched reads)
+  std::uint64_t rx_batches = 0;         ///< recvmmsg calls that returned messages
+  std::uint64_t rx_max_batch = 0;       ///< most messages one recvmmsg returned
+  std::uint64_t rx_drain_limited = 0;   ///< drain() calls that stopped at their batch bound
   std::uint64_t io_errors = 0;          ///< failed system calls
   std::uint64_t reopens = 0;            ///< successful reopen() calls
   int last_errno = 0;                   ///< errno of the last failure
@@ -97,9 +113,17 @@ class SocketCan {
   /// Write one frame; kWouldBlock if the queue is full, kBusOff while bus-off.
   PortStatus send(const CanFrame& f);
   /// Read one frame with its kernel receive timestamp converted to CLOCK_MONOTONIC [us] (see
-  /// socketcan_to_monotonic_us); kEmpty if none.
+  /// socketcan_to_monotonic_us); kEmpty if none. Reads a batch (recvmmsg) into the port's buffer
+  /// when it is empty and hands it out frame by frame: call until kEmpty to empty both.
   /// Error frames update state() and are consumed unless deliver_error_frames is set.
   PortStatus receive(CanFrame& f);
+  /// One recvmmsg (MSG_DONTWAIT) of up to min(capacity, kSocketCanBatch) queued messages into
+  /// `out` (converted as receive() does, error frames consumed unless delivered).
+  BatchRead read_batch(CanFrame* out, std::size_t capacity);
+  /// Hand every queued frame to `sink` in order: first those receive() buffered, then batches of
+  /// kSocketCanBatch until the socket is empty or max_batches were read (drain_batches; counted in
+  /// stats().rx_drain_limited when the bound stops it).
+  DrainResult drain(const FrameSink& sink, std::size_t max_batches = kSocketCanMaxBatches);
   /// Controller state from the error frames seen so far.
   CanBusState state() const { return state_; }
   /// Counters.
@@ -111,7 +135,20 @@ class SocketCan {
 
  private:
   PortStatus fail(int err);
+  /// Control buffer of one received message: SO_TIMESTAMP and SO_RXQ_OVFL.
+  static constexpr std::size_t kControlBytes = CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t));
+  /// Receive buffers of one message of a batch.
+  struct RxSlot {
+    canfd_frame frame;                                   ///< the kernel's frame
+    alignas(cmsghdr) unsigned char control[kControlBytes];  ///< its ancillary data
+  };
   SocketCanConfig config_{};
+  RxSlot slots_[kSocketCanBatch] = {};
+  iovec iov_[kSocketCanBatch] = {};
+  mmsghdr msgs_[kSocketCanBatch] = {};
+  CanFrame pending_[kSocketCanBatch] = {};  ///< frames of the last batch receive() has not handed out
+  std::size_t pending_next_ = 0;
+  std::size_t pending_count_ = 0;
   int fd_ = -1;
   CanBusState state_ = CanBusState::kErrorActive;
   std::uint32_t last_drop_count_ = 0;
@@ -127,5 +164,15 @@ std::uint64_t socketcan_now_us();
 /// stepped between the stamp and this call (negative age or older than 1 s), the monotonic read
 /// time is used and `converted` is false. Never earlier than previous_us (updated).
 std::uint64_t socketcan_to_monotonic_us(std::uint64_t realtime_us, std::uint64_t& previous_us, bool& converted);
+/// The same with the two clocks read once by the caller (a batch of frames converts against one
+/// pair of reads): realtime_now_us = CLOCK_REALTIME, monotonic_now_us = CLOCK_MONOTONIC [us].
+std::uint64_t socketcan_to_monotonic_us(std::uint64_t realtime_us, std::uint64_t realtime_now_us,
+                                        std::uint64_t monotonic_now_us, std::uint64_t& previous_us, bool& converted);
+
+/// Receive filters of a node: one exact-id filter per DBC message that names a node of `nodes`
+/// (node_bit set) as a receiver of its signals (SG_ receiver lists), so that every other id
+/// (babble, foreign traffic) is dropped in the kernel. False (config untouched) if the set needs
+/// more than kSocketCanMaxFilters filters or names no message (an empty list would pass all).
+bool socketcan_filters_for(std::uint8_t nodes, SocketCanConfig& config);
 
 }  // namespace ecodrive::hal

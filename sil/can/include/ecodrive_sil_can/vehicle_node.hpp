@@ -45,6 +45,12 @@ bool is_safety_override(hal::CtrlMode m);
 /// time the ControllerOutput timeout of 3 cycles is the hold), before it brakes gently on its own.
 constexpr int kCommandHoldSteps = 1;
 
+/// DBC nodes the SIL plays: the vehicle, the sensor fusion and the lockstep master (its transmit
+/// whitelist and its receive filters).
+constexpr std::uint8_t kSilNodes = static_cast<std::uint8_t>(hal::node_bit(hal::NodeId::kVehicle) |
+                                                             hal::node_bit(hal::NodeId::kFusion) |
+                                                             hal::node_bit(hal::NodeId::kSil));
+
 /// The virtual vehicle and its surroundings.
 struct VehicleNode {
   sil::World world{};                   ///< plant, cut-in agent, scripted traffic (sil/world.hpp)
