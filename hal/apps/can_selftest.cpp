@@ -268,6 +268,88 @@ int main(int argc, char** argv) {
             static_cast<std::uint64_t>(sent),
         "received + kernel drops == sent (no silent loss)");
 
+  // 6b. Batched draining (recvmmsg): a backlog of 500 frames queued while nobody reads is handed
+  // out by one drain() in send order, in full batches, with non-decreasing monotonic stamps
+  // taken when the kernel queued them (before the drain), and none dropped; a drain bounded to 4
+  // batches takes 128 and leaves the rest for the next.
+  {
+    SocketCanConfig bc = config(ifn);
+    bc.filters[0] = SocketCanFilter{0x123, 0x7FF, false};
+    bc.num_filters = 1;
+    bc.rx_buffer_bytes = 1 << 21;
+    SocketCan back;
+    check(back.open(bc) == PortStatus::kOk, "open backlog socket with a 2 MB receive buffer");
+    struct Seen {
+      int n = 0;
+      int last = -1;
+      bool order = true;
+      std::uint64_t last_t = 0;
+      bool stamps = true;
+      std::uint64_t t_min = 0;
+      std::uint64_t t_max = 0;
+    };
+    auto run_backlog = [&](int count, std::size_t max_batches, Seen& seen, DrainResult& d) {
+      const std::uint64_t t_before = socketcan_now_us();
+      int queued = 0;
+      for (int k = 0; k < count; ++k) {
+        CanFrame b{};
+        b.id = 0x123;
+        b.dlc = 8;
+        b.data[1] = static_cast<std::uint8_t>(k & 0xFF);
+        b.data[2] = static_cast<std::uint8_t>(k >> 8);
+        PortStatus st = tx.send(b);
+        for (int retry = 0; retry < 100 && st == PortStatus::kWouldBlock; ++retry) {
+          static_cast<void>(::poll(nullptr, 0, 1));  // let the kernel deliver what is queued
+          st = tx.send(b);
+        }
+        if (st == PortStatus::kOk) { ++queued; }
+      }
+      const std::uint64_t t_sent = socketcan_now_us();
+      seen.t_min = t_before;
+      seen.t_max = t_sent;
+      const FrameSink sink{&seen, [](void* self, const CanFrame& g) {
+                             auto& s = *static_cast<Seen*>(self);
+                             const int k = g.data[1] | (g.data[2] << 8);
+                             s.order = s.order && k == s.last + 1;
+                             s.last = k;
+                             s.stamps = s.stamps && g.timestamp_us >= s.last_t && g.timestamp_us >= s.t_min &&
+                                        g.timestamp_us <= s.t_max;
+                             s.last_t = g.timestamp_us;
+                             ++s.n;
+                           }};
+      d = back.drain(sink, max_batches);
+      return queued;
+    };
+    Seen seen;
+    DrainResult d{};
+    const int queued = run_backlog(500, 64, seen, d);
+    std::printf("backlog: %d queued, %zu drained in %zu batches (%zu reads), %llu kernel drops, rcvbuf %d\n", queued,
+                d.frames, d.batches, d.reads, static_cast<unsigned long long>(back.stats().rx_kernel_drops),
+                back.stats().rx_buffer_bytes);
+    check(queued == 500 && d.frames == 500U && seen.n == 500, "drain takes a 500-frame backlog whole");
+    check(seen.order, "backlog frames in send order");
+    check(seen.stamps, "backlog stamps monotonic, non-decreasing, from before the drain");
+    check(d.batches == (500U + kSocketCanBatch - 1U) / kSocketCanBatch && d.reads == d.batches && !d.limited,
+          "backlog read in full batches of kSocketCanBatch and one short one, no extra read");
+    check(back.stats().rx_kernel_drops == 0U, "no kernel drops with the larger receive buffer");
+    Seen part;
+    DrainResult d1{};
+    run_backlog(500, 4, part, d1);
+    const std::size_t first = d1.frames;
+    const bool limited = d1.limited;
+    DrainResult d2 = back.drain(FrameSink{&part, [](void* self, const CanFrame& g) {
+                                            auto& s = *static_cast<Seen*>(self);
+                                            const int k = g.data[1] | (g.data[2] << 8);
+                                            s.order = s.order && k == s.last + 1;
+                                            s.last = k;
+                                            ++s.n;
+                                          }},
+                                64);
+    check(limited && first == 4U * kSocketCanBatch && back.stats().rx_drain_limited == 1U,
+          "a drain bounded to 4 batches stops at 128 frames and is counted");
+    check(first + d2.frames == 500U && part.order && !d2.limited, "the next drain takes the rest, in order");
+  }
+
   // 7. candump logging of the received frames, read back (only into a LOG_DIR given).
   if (log_dir.empty()) { std::printf("SKIP candump log round trip (no LOG_DIR)\n"); }
   const std::string path = log_dir + "/can_selftest.log";

@@ -183,6 +183,18 @@ PortStatus SocketCan::open(const SocketCanConfig& config) {
     ::close(sock);
     return fail(err);
   }
+  if (config_.rx_buffer_bytes > 0) {
+    // Privileged processes (the VM runs as root) may exceed rmem_max; others get at most it.
+    if (::setsockopt(sock, SOL_SOCKET, SO_RCVBUFFORCE, &config_.rx_buffer_bytes, sizeof(int)) < 0 &&
+        ::setsockopt(sock, SOL_SOCKET, SO_RCVBUF, &config_.rx_buffer_bytes, sizeof(int)) < 0) {
+      const int err = errno;
+      ::close(sock);
+      return fail(err);
+    }
+  }
+  int granted = 0;
+  socklen_t granted_len = sizeof(granted);
+  if (::getsockopt(sock, SOL_SOCKET, SO_RCVBUF, &granted, &granted_len) == 0) { stats_.rx_buffer_bytes = granted; }
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = ifr.ifr_ifindex;

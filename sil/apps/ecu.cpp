@@ -168,6 +168,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ecu: the DBC's ECU receive set does not fit %zu filters\n", hal::kSocketCanMaxFilters);
     return 1;
   }
+  cc.rx_buffer_bytes = 1 << 21;  // 2 MB: a stall of several cycles at full bus load queues without drops
   hal::SocketCan can;
   if (can.open(cc) != hal::PortStatus::kOk) {
     std::fprintf(stderr, "ecu: cannot open %s (%s)\n", ifname.c_str(), std::strerror(can.stats().last_errno));
@@ -290,13 +291,14 @@ int main(int argc, char** argv) {
     const hal::SocketCanStats& cs = can.stats();
     std::printf("ecu rx: ticks=%llu frames=%llu frames_per_tick_mean=%.2f frames_per_tick_max=%llu "
                 "batches_per_tick_max=%llu max_batch=%llu reads=%llu limited_ticks=%llu drain_us_max=%llu "
-                "kernel_drops=%llu io_errors=%llu invalid_events=",
+                "kernel_drops=%llu rcvbuf=%d io_errors=%llu invalid_events=",
                 static_cast<unsigned long long>(cycles.rx_ticks), static_cast<unsigned long long>(cycles.rx_frames),
                 cycles.rx_ticks == 0U ? 0.0 : static_cast<double>(cycles.rx_frames) / static_cast<double>(cycles.rx_ticks),
                 static_cast<unsigned long long>(cycles.rx_frames_max), static_cast<unsigned long long>(cycles.rx_batches_max),
                 static_cast<unsigned long long>(cs.rx_max_batch), static_cast<unsigned long long>(cs.rx_reads),
                 static_cast<unsigned long long>(cycles.rx_limited_ticks), static_cast<unsigned long long>(cycles.rx_drain_us_max),
-                static_cast<unsigned long long>(cs.rx_kernel_drops), static_cast<unsigned long long>(cs.io_errors));
+                static_cast<unsigned long long>(cs.rx_kernel_drops), cs.rx_buffer_bytes,
+                static_cast<unsigned long long>(cs.io_errors));
     const char* sep = "";
     for (std::size_t i = 0; i < hal::kNumMessages; ++i) {
       if (core->rx.msgs[i].invalid_events == 0U) { continue; }

@@ -7,14 +7,17 @@ target_compile_options(attack_suite PRIVATE ${ECODRIVE_HOST_WARNINGS} -Werror)
 add_test(NAME attack_suite COMMAND attack_suite)
 set_tests_properties(attack_suite PROPERTIES LABELS "attack" TIMEOUT 900)
 
-# The real-time attacks in the vcan VM: wall-clock steps (date -s) and babble at ~50 % bus load
-# (tools/vcan_vm/realtime_attack.sh; skipped, exit 77, only when the VM cannot boot).
+# The real-time attacks in the vcan VM: wall-clock steps (date -s) and babble at 50 % bus load on
+# top of the DBC's traffic (tools/vcan_vm/realtime_attack.sh; skipped, exit 77, only when the VM
+# cannot boot). They assert zero fallback steps, overruns and kernel drops: the guest runs on
+# instruction-count time (qemu -icount, host load cannot make its deadlines late), and RUN_SERIAL
+# keeps ctest from starting anything beside them (the VM's single TCG thread wants a host core).
 if(NOT ECODRIVE_SANITIZE)
   foreach(kind clock babble)
     add_test(NAME attack_vm.${kind}
       COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan_vm/realtime_attack.sh ${kind} --build ${PROJECT_BINARY_DIR}
               --out ${CMAKE_CURRENT_BINARY_DIR}/vm_${kind})
     set_tests_properties(attack_vm.${kind} PROPERTIES LABELS "vm;attack" SKIP_RETURN_CODE 77 TIMEOUT 900
-                         RESOURCE_LOCK vcan_vm)
+                         RESOURCE_LOCK vcan_vm RUN_SERIAL TRUE)
   endforeach()
 endif()

@@ -2,11 +2,20 @@
 # realtime_attack.sh: the attack-suite cases that need a real kernel, real time and two processes
 # (`ecu` and `sil` on vcan0 inside the qemu VM of tools/vcan_vm):
 #   clock   the wall clock is stepped 5 s back, then 10 s forward (`date -s`) during a 30 s run
-#   babble  a babbling node at about 50 % of the 500 kbit/s bus (30 garbage frames per SIL sensor
-#           tick, half on the EgoState id, half on id 0x001) during a 60 s run
-# Pass: no collision, no step of the vehicle driven by an ECU fallback command or by its own
-# fallback after the 1 s start-up, no ECU overrun (ecu summary overruns=0). Prints one attack
-# table row (the format of attack_suite) and exits 0 on pass, 1 on fail, 77 if the VM cannot boot.
+#   babble  a babbling node at 50 % of the 500 kbit/s bus on top of the DBC's periodic traffic
+#           (half the garbage frames on the EgoState id, half on id 0x001) during a 60 s run; the
+#           frames per SIL sensor tick are computed from the frame bit lengths (tools/dbc/busload.py,
+#           worst-case stuffing) and printed
+# Pass (issue 12 item 6): no collision, zero steps of the vehicle driven by an ECU fallback command
+# or by its own fallback after the 1 s start-up, zero ECU overruns, zero kernel receive drops.
+# Prints one attack table row (the format of attack_suite), the receive figures per 10 ms tick,
+# and exits 0 on pass, 1 on fail, 77 if the VM cannot boot.
+#
+# The VM's clock: by default the guest runs with qemu -icount (guest time = instruction count,
+# 2^RT_VM_ICOUNT ns per instruction, default 1: a 500 MIPS guest), so that host load (parallel
+# builds and tests on a shared machine) cannot make guest deadlines late: the checks are about the
+# product's timing, not the host's scheduler. RT_VM_ICOUNT=off runs on the host's real time
+# (figures then depend on the host's load; see docs/can.md "Load"). RT_VM_SMP: vCPUs (default 1).
 #
 # Usage: tools/vcan_vm/realtime_attack.sh clock|babble [--build DIR] [--out DIR]
 set -uo pipefail
@@ -24,8 +33,33 @@ done
 case "$kind" in
   clock) steps=300; duration=34; faults=""; name="clock_step_back_and_forward"
          reaction="none: all time on CLOCK_MONOTONIC" ;;
-  babble) steps=600; duration=64; faults="--faults babble_from=0,babble_steps=100000,babble_frames=30"
-          name="babble_50pct_realtime_vm"; reaction="none: garbage filtered/rejected" ;;
+  babble)
+    # Babble frames per SIL sensor tick for 50 % of the bus: the SIL runs its sensor ticks (and the
+    # babbler with them) at 10 ms ticks j with j % 2 == 0 (EgoState) or j % 5 == 0 (objects), 6 per
+    # 100 ms; half the garbage is classic 8-byte frames on 0x001, half EgoState-format CAN FD frames.
+    read -r per_tick babble_line < <(/usr/bin/python3 - "$REPO" <<'PY'
+import math, sys
+sys.dont_write_bytecode = True
+sys.path.insert(0, sys.argv[1] + "/tools/dbc")
+import busload, dbc
+db = dbc.load(sys.argv[1] + "/hal/ecodrive.dbc")
+rate = db.attributes.get("BusSpeed", db.attribute_defaults.get("BusSpeed"))
+data = db.attributes.get("BusSpeedData", db.attribute_defaults.get("BusSpeedData", rate))
+ego = next(m for m in db.messages if m.name == "EgoState")
+n, d = busload.fd_frame_bits(ego.dlc, True)
+fd_bits = n + d * rate / data
+classic_bits = busload.frame_bits(8, False, True)
+ticks_per_s = 60  # 6 sensor ticks per 100 ms
+per_tick = math.ceil(0.5 * rate / (ticks_per_s * (classic_bits + fd_bits) / 2.0))
+bps = per_tick * ticks_per_s * (classic_bits + fd_bits) / 2.0
+print(per_tick, f"babble: {per_tick} frames per sensor tick = {per_tick * ticks_per_s} frames/s, "
+      f"{classic_bits} bits (0x001, 8 bytes) / {fd_bits:.0f} bit-equivalents (EgoState CAN FD) worst case "
+      f"= {bps:.0f} bit/s = {100.0 * bps / rate:.1f} % of {rate} bit/s")
+PY
+)
+    [[ -n "${per_tick:-}" ]] || { echo "realtime_attack: babble rate computation failed" >&2; exit 2; }
+    steps=600; duration=64; faults="--faults babble_from=0,babble_steps=100000,babble_frames=$per_tick"
+    name="babble_50pct_realtime_vm"; reaction="none: garbage filtered/rejected" ;;
   *) echo "usage: realtime_attack.sh clock|babble [--build DIR] [--out DIR]" >&2; exit 2 ;;
 esac
 [[ -n "$out" ]] || out="$(mktemp -d /tmp/rt_attack.XXXXXX)"
@@ -47,7 +81,9 @@ script="$out/attack.sh"
 } > "$script"
 # Skip only when this machine offers no vcan at all; any other runner error is a failure.
 if ! "$HERE/probe.sh" >/dev/null 2>&1; then echo "SKIP: no native vcan and the VM cannot run here" >&2; exit 77; fi
-"$HERE/run_in_vm.sh" --quiet --clean --smp "${RT_VM_SMP:-2}" --timeout 400 --bin "$ECU" --bin "$SIL" \
+icount="${RT_VM_ICOUNT:-1}"; icount_args=(); [[ "$icount" == off ]] || icount_args=(--icount "$icount")
+[[ -z "${babble_line:-}" ]] || echo "  $babble_line"
+"$HERE/run_in_vm.sh" --quiet --clean --smp "${RT_VM_SMP:-1}" "${icount_args[@]}" --timeout 400 --bin "$ECU" --bin "$SIL" \
   --file "$REPO/sil/scenarios/cutin_front_leader.scn" --file "$REPO/sil/keys/secoc_test.key" --file "$script" --out "$out/vm" -- 'sh attack.sh'
 rc=$?
 if [[ $rc -ne 0 ]]; then echo "realtime_attack: VM run failed (rc $rc, see $out/vm)" >&2; exit 1; fi
@@ -63,20 +99,26 @@ if not res or not summ:
 kv = lambda line: dict(re.findall(r"(\w+)=(\S+)", line))
 r, s = kv(res.group(0)), kv(summ.group(0))
 rows = list(csv.DictReader(open(f"{d}/run.csv")))
+rx = re.search(r"^ecu rx: .*$", ecu, re.M)
+rt = re.search(r"^sil rt: .*$", sil, re.M)
+x = kv(rx.group(0)) if rx else {}
 FALLBACK = "3"  # ControlMode::kFallback in the CSV
-bad = [i for i, row in enumerate(rows) if i >= 10 and row["mode"] == FALLBACK]
+START = 10      # the 1 s start-up (the first ECU answers)
+bad = [i for i, row in enumerate(rows) if i >= START and row["mode"] == FALLBACK]
 collision = int(r.get("overlap", "1")) > 0
-# Real time in an emulated VM on a shared machine: a step made late by the host's load can cost one
-# command (a fallback step) without the attack having been accepted. Measured on a quiet machine:
-# 0 overruns and 0 fallback steps; under a parallel build 1 overrun and 1-2 fallback steps. The check
-# allows 1 % of the steps and reports both figures (timing figures are not asserted, docs/can.md).
-allowed = max(1, len(rows) // 100)
-accepted = 0 if len(bad) <= allowed else len(bad)
-counted = f"ecu_rejected={s.get('rejected')} overruns={s.get('overruns')} fallback_cmd_steps={len(bad)} (allowed {allowed})"
+overruns = int(s.get("overruns", "-1"))
+drops = int(x.get("kernel_drops", "-1"))
+# Issue 12 item 6: zero fallback steps after the start-up, zero overruns, zero kernel drops.
+accepted = len(bad) + max(overruns, 0) + max(drops, 0) + (0 if rx and overruns >= 0 and drops >= 0 else 1)
+counted = f"ecu_rejected={s.get('rejected')} overruns={overruns} kernel_drops={drops} fallback_cmd_steps={len(bad)}"
 ok = not collision and accepted == 0
 print(f"{name:<28} {reaction:<46} {'-':>8} {'-':>8} {accepted:>9} {'yes' if collision else 'no':>9}  {counted}"
       + ("" if ok else "  FAIL"))
+if bad:
+    print(f"  fallback steps: {bad[:20]}")
 print(f"  sil: {res.group(0)}")
 print(f"  ecu: {summ.group(0)}")
+print(f"  {rx.group(0) if rx else 'ecu rx: missing'}")
+print(f"  {rt.group(0) if rt else 'sil rt: missing'}")
 sys.exit(0 if ok else 1)
 PY

@@ -19,6 +19,9 @@
 #   --mem MB          VM memory (default 512); the initramfs, binaries and $OUT_DIR live in it
 #   --out-max MB      size of the (sparse) result disk: limit of the gzipped $OUT_DIR (default 1024)
 #   --accel A         tcg (default) or kvm
+#   --icount SHIFT    tcg: guest time from the instruction count, 2^SHIFT ns per instruction
+#                     (-icount shift=SHIFT,sleep=off): the guest's clocks stop while the host
+#                     deschedules qemu, so host load cannot make guest deadlines late (default off)
 #   --iface NAME      CAN interface(s) to create (default vcan0; repeatable)
 #   --quiet           do not echo the console live (it is still saved in DIR/console.log)
 #   --bzimage         boot the compressed bzImage instead of the cached PVH vmlinux (slower)
@@ -227,7 +230,7 @@ EOF
 # ------------------------------------------------------------------------------------------------
 # Argument parsing
 # ------------------------------------------------------------------------------------------------
-BINS=(); FILES=(); IFACES=(); OUT=""; CLEAN=0; TIMEOUT=1200; MODE=vm; SMP=1; MEM=512; OUTMAX=1024; ACCEL=tcg
+BINS=(); FILES=(); IFACES=(); OUT=""; CLEAN=0; TIMEOUT=1200; MODE=vm; SMP=1; MEM=512; OUTMAX=1024; ACCEL=tcg; ICOUNT=""
 QUIET=0; KEEP=0; PREPARE_ONLY=0; BZIMAGE=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -239,6 +242,7 @@ while [[ $# -gt 0 ]]; do
     --mem) [[ $# -ge 2 ]] || usage; MEM="$2"; shift 2 ;;
     --out-max) [[ $# -ge 2 ]] || usage; OUTMAX="$2"; shift 2 ;;
     --accel) [[ $# -ge 2 ]] || usage; ACCEL="$2"; shift 2 ;;
+    --icount) [[ $# -ge 2 ]] || usage; ICOUNT="$2"; shift 2 ;;
     --iface) [[ $# -ge 2 ]] || usage; IFACES+=("$2"); shift 2 ;;
     --clean) CLEAN=1; shift ;;
     --native) MODE=native; shift ;;
@@ -266,6 +270,9 @@ CMDLINE="$*"
 [[ "$MEM" =~ ^[0-9]+$ && "$MEM" -ge 128 ]] || die "--mem must be >= 128 (MB), got '$MEM'"
 [[ "$OUTMAX" =~ ^[0-9]+$ && "$OUTMAX" -ge 1 ]] || die "--out-max must be a positive number of MB, got '$OUTMAX'"
 [[ "$ACCEL" == tcg || "$ACCEL" == kvm ]] || die "--accel must be tcg or kvm, got '$ACCEL'"
+[[ -z "$ICOUNT" || ( "$ICOUNT" =~ ^[0-9]+$ && "$ICOUNT" -le 10 && "$ACCEL" == tcg ) ]] ||
+  die "--icount must be a shift in 0..10 with --accel tcg, got '$ICOUNT'"
+ICOUNT_ARGS=(); [[ -z "$ICOUNT" ]] || ICOUNT_ARGS=(-icount "shift=$ICOUNT,sleep=off")
 [[ ${#IFACES[@]} -gt 0 ]] || IFACES=(vcan0)
 for i in "${IFACES[@]}"; do
   [[ "$i" =~ ^[A-Za-z0-9_.-]{1,15}$ ]] || die "bad interface name '$i'"
@@ -396,9 +403,9 @@ cat "$CACHE/base/base.cpio.gz" "$RUN/overlay.cpio.gz" >"$RUN/initrd.gz"
 truncate -s "${OUTMAX}M" "$RUN/result.img"   # sparse: costs only what the guest writes
 KERNEL="$CACHE/base/vmlinux"
 [[ "$BZIMAGE" == 0 && -f "$KERNEL" ]] || KERNEL="$CACHE/base/vmlinuz"
-note "booting VM ($(basename "$KERNEL"), accel $ACCEL, ${SMP} vCPU, ${MEM} MB, timeout ${TIMEOUT} s, ifaces ${IFACES[*]})"
+note "booting VM ($(basename "$KERNEL"), accel $ACCEL${ICOUNT:+ icount shift $ICOUNT}, ${SMP} vCPU, ${MEM} MB, timeout ${TIMEOUT} s, ifaces ${IFACES[*]})"
 timeout --kill-after=5 "$TIMEOUT" qemu-system-x86_64 \
-  -accel "$ACCEL" -smp "$SMP" -m "$MEM" \
+  -accel "$ACCEL" -smp "$SMP" -m "$MEM" "${ICOUNT_ARGS[@]}" \
   -display none -no-reboot -nodefaults -monitor none \
   -serial "file:$RUN/console.raw" -serial "file:$RUN/result.raw" \
   -drive "file=$RUN/result.img,format=raw,if=virtio,cache=unsafe" \
@@ -459,7 +466,8 @@ fi
 head -c "$size" "$RUN/result.img" >"$RUN/out.tar"
 [[ "$(wc -c <"$RUN/out.tar")" == "$size" && "$(sha256sum "$RUN/out.tar" | cut -d' ' -f1)" == "$sum" ]] ||
   { save_console; die "result archive from the VM is damaged (size/sha256 mismatch; expected $size bytes)"; }
-tar -xzf "$RUN/out.tar" -C "$OUT" --no-same-owner || { save_console; die "cannot unpack the results into $OUT"; }
+# --touch: file times are the host's (the guest's clock may differ: date -s, --icount).
+tar -xzf "$RUN/out.tar" -C "$OUT" --no-same-owner --touch || { save_console; die "cannot unpack the results into $OUT"; }
 save_console
 write_run_info vm "$rc"
 exit "$rc"

@@ -41,6 +41,8 @@ struct SocketCanConfig {
   bool error_frames = true;          ///< subscribe to controller error frames (state tracking)
   bool deliver_error_frames = false; ///< also hand error frames to receive() (for logging)
   bool recv_own_msgs = false;        ///< receive our own transmissions (CAN_RAW_RECV_OWN_MSGS)
+  int rx_buffer_bytes = 0;           ///< socket receive buffer (SO_RCVBUFFORCE, else SO_RCVBUF capped by
+                                     ///< rmem_max); 0 = the kernel's default
 };
 
 /// Fault-confinement state of the controller as told by error frames.
@@ -88,6 +90,7 @@ struct SocketCanStats {
   std::uint64_t rx_batches = 0;         ///< recvmmsg calls that returned messages
   std::uint64_t rx_max_batch = 0;       ///< most messages one recvmmsg returned
   std::uint64_t rx_drain_limited = 0;   ///< drain() calls that stopped at their batch bound
+  int rx_buffer_bytes = 0;              ///< receive buffer the kernel granted at the last open (SO_RCVBUF)
   std::uint64_t io_errors = 0;          ///< failed system calls
   std::uint64_t reopens = 0;            ///< successful reopen() calls
   int last_errno = 0;                   ///< errno of the last failure
