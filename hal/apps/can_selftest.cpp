@@ -337,7 +337,8 @@ int main(int argc, char** argv) {
     run_backlog(500, 4, part, d1);
     const std::size_t first = d1.frames;
     const bool limited = d1.limited;
-    DrainResult d2 = back.drain(FrameSink{&part, [](void* self, const CanFrame& g) {
+    DrainResult d2 = back.drain(FrameSink{&part,
+                                          [](void* self, const CanFrame& g) {
                                             auto& s = *static_cast<Seen*>(self);
                                             const int k = g.data[1] | (g.data[2] << 8);
                                             s.order = s.order && k == s.last + 1;

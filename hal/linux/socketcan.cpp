@@ -373,9 +373,7 @@ BatchRead SocketCan::read_batch(CanFrame* out, std::size_t capacity) {
 }
 
 PortStatus SocketCan::receive(CanFrame& f) {
-  if (fd_ < 0) {
-    return PortStatus::kClosed;
-  }
+  if (fd_ < 0) { return PortStatus::kClosed; }
   // Bounded: at most two batches (64 messages) of consumed error frames per call before kEmpty.
   for (int attempt = 0; attempt < 2 && pending_next_ == pending_count_; ++attempt) {
     pending_next_ = 0;
@@ -384,9 +382,7 @@ PortStatus SocketCan::receive(CanFrame& f) {
     if (r.status != PortStatus::kOk) { return r.status; }
     pending_count_ = r.frames;
   }
-  if (pending_next_ == pending_count_) {
-    return PortStatus::kEmpty;
-  }
+  if (pending_next_ == pending_count_) { return PortStatus::kEmpty; }
   f = pending_[pending_next_];
   ++pending_next_;
   return PortStatus::kOk;

@@ -211,8 +211,8 @@ int main(int argc, char** argv) {
   };
 
   const hal::FrameSink sink{core.get(), [](void* self, const hal::CanFrame& f) {
-                               static_cast<void>(ecu::ecu_on_frame(*static_cast<ecu::EcuCore*>(self), f));
-                             }};
+                              static_cast<void>(ecu::ecu_on_frame(*static_cast<ecu::EcuCore*>(self), f));
+                            }};
   const std::uint64_t start = ecu::monotonic_ns();
   if (lockstep) {
     std::uint64_t last_frame = start;
@@ -289,16 +289,17 @@ int main(int argc, char** argv) {
   if (!lockstep) {
     // Receive path per 10 ms tick, kernel drops, and which messages went INVALID (DBC order).
     const hal::SocketCanStats& cs = can.stats();
-    std::printf("ecu rx: ticks=%llu frames=%llu frames_per_tick_mean=%.2f frames_per_tick_max=%llu "
-                "batches_per_tick_max=%llu max_batch=%llu reads=%llu limited_ticks=%llu drain_us_max=%llu "
-                "kernel_drops=%llu rcvbuf=%d io_errors=%llu invalid_events=",
-                static_cast<unsigned long long>(cycles.rx_ticks), static_cast<unsigned long long>(cycles.rx_frames),
-                cycles.rx_ticks == 0U ? 0.0 : static_cast<double>(cycles.rx_frames) / static_cast<double>(cycles.rx_ticks),
-                static_cast<unsigned long long>(cycles.rx_frames_max), static_cast<unsigned long long>(cycles.rx_batches_max),
-                static_cast<unsigned long long>(cs.rx_max_batch), static_cast<unsigned long long>(cs.rx_reads),
-                static_cast<unsigned long long>(cycles.rx_limited_ticks), static_cast<unsigned long long>(cycles.rx_drain_us_max),
-                static_cast<unsigned long long>(cs.rx_kernel_drops), cs.rx_buffer_bytes,
-                static_cast<unsigned long long>(cs.io_errors));
+    std::printf(
+        "ecu rx: ticks=%llu frames=%llu frames_per_tick_mean=%.2f frames_per_tick_max=%llu "
+        "batches_per_tick_max=%llu max_batch=%llu reads=%llu limited_ticks=%llu drain_us_max=%llu "
+        "kernel_drops=%llu rcvbuf=%d io_errors=%llu invalid_events=",
+        static_cast<unsigned long long>(cycles.rx_ticks), static_cast<unsigned long long>(cycles.rx_frames),
+        cycles.rx_ticks == 0U ? 0.0 : static_cast<double>(cycles.rx_frames) / static_cast<double>(cycles.rx_ticks),
+        static_cast<unsigned long long>(cycles.rx_frames_max), static_cast<unsigned long long>(cycles.rx_batches_max),
+        static_cast<unsigned long long>(cs.rx_max_batch), static_cast<unsigned long long>(cs.rx_reads),
+        static_cast<unsigned long long>(cycles.rx_limited_ticks),
+        static_cast<unsigned long long>(cycles.rx_drain_us_max), static_cast<unsigned long long>(cs.rx_kernel_drops),
+        cs.rx_buffer_bytes, static_cast<unsigned long long>(cs.io_errors));
     const char* sep = "";
     for (std::size_t i = 0; i < hal::kNumMessages; ++i) {
       if (core->rx.msgs[i].invalid_events == 0U) { continue; }

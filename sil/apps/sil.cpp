@@ -89,11 +89,11 @@ struct SocketRun {
   std::uint32_t ecu_timeouts = 0;  // lockstep steps without an answer
   std::uint32_t rx_rejected = 0;   // frames from the ECU the vehicle's receiver rejected
   // Real time: the SIL's own 10 ms ticks (a late SIL delays the ECU's inputs, not the ECU).
-  std::uint64_t ticks = 0;          // ticks run
-  std::uint64_t late_max_us = 0;    // largest wake-up lateness after a tick's deadline
-  std::uint64_t late_ticks = 0;     // ticks woken more than 5 ms late
+  std::uint64_t ticks = 0;             // ticks run
+  std::uint64_t late_max_us = 0;       // largest wake-up lateness after a tick's deadline
+  std::uint64_t late_ticks = 0;        // ticks woken more than 5 ms late
   std::uint64_t tick_work_max_us = 0;  // longest tick: receive, vehicle step, sensor and babble frames
-  std::uint64_t sensor_skips = 0;   // sensor frames (EgoState or the object list) skipped: tick too late
+  std::uint64_t sensor_skips = 0;      // sensor frames (EgoState or the object list) skipped: tick too late
 };
 
 // The SIL over SocketCAN (the ECU is another process).
@@ -230,8 +230,14 @@ bool run_socketcan(const silcan::ScenarioFile& sf, const std::string& ifname, bo
       // "too early"); that frame is skipped instead (a loss the receiver's timeout covers).
       const std::uint64_t now_us = hal::socketcan_now_us();
       unsigned which = due;
-      if ((due & 1U) != 0U && last_ego_us != 0U && now_us - last_ego_us < ego_half_us) { which &= ~1U; ++sr.sensor_skips; }
-      if ((due & 2U) != 0U && last_obj_us != 0U && now_us - last_obj_us < obj_half_us) { which &= ~2U; ++sr.sensor_skips; }
+      if ((due & 1U) != 0U && last_ego_us != 0U && now_us - last_ego_us < ego_half_us) {
+        which &= ~1U;
+        ++sr.sensor_skips;
+      }
+      if ((due & 2U) != 0U && last_obj_us != 0U && now_us - last_obj_us < obj_half_us) {
+        which &= ~2U;
+        ++sr.sensor_skips;
+      }
       if ((which & 1U) != 0U) { last_ego_us = now_us; }
       if ((which & 2U) != 0U) { last_obj_us = now_us; }
       if (due != 0U) { sensors(k, t_us, which, j % 10U == 0U); }
@@ -526,7 +532,9 @@ int main(int argc, char** argv) {
     }
     frames = sr.frames;
     if (realtime) {
-      std::fprintf(stderr, "sil rt: ticks=%llu late_max_us=%llu late_ticks_over_5ms=%llu tick_work_max_us=%llu sensor_skips=%llu babbled=%u\n",
+      std::fprintf(stderr,
+                   "sil rt: ticks=%llu late_max_us=%llu late_ticks_over_5ms=%llu tick_work_max_us=%llu "
+                   "sensor_skips=%llu babbled=%u\n",
                    static_cast<unsigned long long>(sr.ticks), static_cast<unsigned long long>(sr.late_max_us),
                    static_cast<unsigned long long>(sr.late_ticks), static_cast<unsigned long long>(sr.tick_work_max_us),
                    static_cast<unsigned long long>(sr.sensor_skips), fs.babbled);

@@ -142,7 +142,7 @@ class SocketCan {
   static constexpr std::size_t kControlBytes = CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t));
   /// Receive buffers of one message of a batch.
   struct RxSlot {
-    canfd_frame frame;                                   ///< the kernel's frame
+    canfd_frame frame;                                      ///< the kernel's frame
     alignas(cmsghdr) unsigned char control[kControlBytes];  ///< its ancillary data
   };
   SocketCanConfig config_{};

@@ -47,9 +47,8 @@ constexpr int kCommandHoldSteps = 1;
 
 /// DBC nodes the SIL plays: the vehicle, the sensor fusion and the lockstep master (its transmit
 /// whitelist and its receive filters).
-constexpr std::uint8_t kSilNodes = static_cast<std::uint8_t>(hal::node_bit(hal::NodeId::kVehicle) |
-                                                             hal::node_bit(hal::NodeId::kFusion) |
-                                                             hal::node_bit(hal::NodeId::kSil));
+constexpr std::uint8_t kSilNodes = static_cast<std::uint8_t>(
+    hal::node_bit(hal::NodeId::kVehicle) | hal::node_bit(hal::NodeId::kFusion) | hal::node_bit(hal::NodeId::kSil));
 
 /// The virtual vehicle and its surroundings.
 struct VehicleNode {
