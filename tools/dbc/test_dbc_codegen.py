@@ -37,6 +37,8 @@ CASES = {
     "classic message with a trailer": ('BA_ "SecOCMacLength" BO_ 256 64;',
                                        'BA_ "SecOCMacLength" BO_ 256 0;',
                                        "unauthenticated messages are classic 8-byte frames"),
+    "receiver not a node": (GOOD_EGO, ' SG_ EgoSpeed : 12|14@1+ (0.01,0) [0|150] "m/s" ECU,BRAKE',
+                            "receiver BRAKE is not a node of BU_"),
     "unknown enum default": ('BA_DEF_DEF_ "VFrameFormat" "StandardCAN";',
                              'BA_DEF_DEF_ "VFrameFormat" "CANXL";', "is not a value of VFrameFormat"),
 }
