@@ -98,10 +98,8 @@ void BM_QpAlone(benchmark::State& state) {
     ecodrive::controller_step(*ctrl, in, out);
     qps.push_back(std::make_unique<ecodrive::MpcQpData>(ctrl->mpc.qp));
   }
-  auto ws = std::make_unique<ecodrive::MpcQpWorkspace>();
-  auto full = std::make_unique<ecodrive::MpcQp>();
-  ecodrive::mpc_assemble_qp(ctrl->mpc, *full);
-  ecodrive::qp::qp_setup(*ws, *full);
+  auto ws = std::make_unique<ecodrive::MpcQpWorkspace>(ctrl->mpc.ws);  // the configured setup
+  ecodrive::qp::qp_reset_working_set(*ws);
   ecodrive::qp::Settings s;
   s.warm_start = warm;
   std::vector<double> us;

@@ -49,8 +49,8 @@ MpcLayout make_layout(int q) {
   return l;
 }
 
-// qp::qp_setup_from's source: the MPC's H and A from their closed form.
-struct MpcMatrices {
+// qp::qp_setup_from's source: the MPC's H from its closed form (the rows are qp::IntegratorRows).
+struct MpcHessian {
   const MpcController& mpc;  ///< the configured MPC (layout, parameters, gy_lag)
   /// H's top-left n x n block into out (qp_setup_from writes it into the factor's storage).
   void hessian(Eigen::Matrix<double, kMpcMaxVars, kMpcMaxVars>& out) const {
@@ -59,9 +59,23 @@ struct MpcMatrices {
       for (int r = 0; r < n; ++r) { out.coeffRef(r, c) = mpc_hessian_entry(mpc, r, c); }
     }
   }
-  /// A(i, c).
-  double a(int i, int c) const { return mpc_row_entry(mpc, i, c); }
 };
+
+// The rows of mpc_row_entry as the solver's structured blocks (qp/integrator_rows.hpp): row j of
+// each block over the free accelerations c = 0..n_free-1 (a(q+c)), in the layout's order.
+//   speed v(q+j+1):            dt for c <= j
+//   power a(q+j) - m v(q+j):   -m dt for c < j, 1 at c = j
+//   safety s + tau_min v - eps at k = q+j+1: dt^2 (j - c + 1/2) + tau_min dt for c <= j, -1 at eps
+bool configure_rows(MpcController& mpc) {
+  const MpcLayout& L = mpc.layout;
+  const double dt = mpc.params.dt_s;
+  qp::RowBlock blocks[4] = {};
+  blocks[0] = qp::RowBlock{L.n_free, 0, 0.0, dt, 0.0, 0.0};
+  blocks[1] = qp::RowBlock{L.n_free, -1, 0.0, -mpc.saturation.m1 * dt, 1.0, 0.0};
+  blocks[2] = qp::RowBlock{L.n_free, -1, 0.0, -mpc.saturation.m2 * dt, 1.0, 0.0};
+  blocks[3] = qp::RowBlock{L.n_free, 0, dt * dt, 0.5 * dt * dt + mpc.params.tau_min_s * dt, 0.0, -1.0};
+  return qp::integrator_rows_configure(mpc.ws.rows, L.n_free, L.slack, blocks, 4);
+}
 
 }  // namespace
 
@@ -134,8 +148,9 @@ bool mpc_configure(MpcController& mpc, const MpcParams& params, const Saturation
   p.lb(L.slack) = 0.0;
   p.ub(L.slack) = kInf;
 
-  // H and A are generated entry by entry into the solver's setup (never stored).
-  if (qp::qp_setup_from(mpc.ws, p.n, p.m, MpcMatrices{mpc}) != qp::Status::kOptimal) { return false; }
+  // H is generated entry by entry into the solver's setup, the rows are structured (neither stored).
+  if (!configure_rows(mpc)) { return false; }
+  if (qp::qp_setup_from(mpc.ws, p.n, p.m, MpcHessian{mpc}) != qp::Status::kOptimal) { return false; }
   mpc.configured = true;
   return true;
 }

@@ -26,7 +26,7 @@ void print_struct_sizes() noexcept {
       {"MpcController.qp", sizeof(MpcController::qp)},
       {"MpcQpWorkspace", sizeof(MpcQpWorkspace)},
       {"MpcQpWorkspace.Linv", sizeof(MpcQpWorkspace::Linv)},
-      {"MpcQpWorkspace.Mt", sizeof(MpcQpWorkspace::Mt)},
+      {"MpcQpWorkspace.rows", sizeof(MpcQpWorkspace::rows)},
       {"MpcQpWorkspace.factor", sizeof(MpcQpWorkspace::factor)},
       {"GameWorkspace", sizeof(game::GameWorkspace)},
       {"GameWorkspace.cut", sizeof(game::GameWorkspace::cut)},

@@ -80,7 +80,7 @@ Kkt kkt(const MpcQp& p, const MpcQpWorkspace& ws) {
 }
 
 TEST(MpcClosedLoop, EveryQpOfThePaperRunsSatisfiesKktAndWarmEqualsCold) {
-  auto cold = std::make_unique<MpcQpWorkspace>();
+  auto cold = std::make_unique<MpcQpDenseWorkspace>();  // the same QP with its rows stored densely
   auto full = std::make_unique<MpcQp>();  // H and A written out (the controller keeps neither)
   int checked = 0;
   for (const sil::NoCutinCase& c : sil::kNoCutinCases) {
@@ -235,15 +235,21 @@ TEST(MpcClosedForm, EqualsTheExplicitCondensationBitForBit) {
       ASSERT_EQ(mpc->qp.bl(i), p.bl(i));
       ASSERT_EQ(mpc->qp.bu(i), p.bu(i));
     }
-    // The setup from the closed form is the setup from the stored matrices, to the last bit.
-    auto ws = std::make_unique<MpcQpWorkspace>();
+    // The setup from the closed form factors H as the stored matrices do, to the last bit; the
+    // solver's structured rows (qp::IntegratorRows) are the condensation's A up to rounding of
+    // their coefficients (dt^2 (j - c + 1/2) + tau_min dt against gy + (tau_min - tau) gv).
+    auto ws = std::make_unique<MpcQpDenseWorkspace>();
     ASSERT_EQ(qp::qp_setup(*ws, p), qp::Status::kOptimal);
     for (int c = 0; c < L.n; ++c) {
       for (int r = 0; r < L.n; ++r) { ASSERT_EQ(ws->Linv(r, c), mpc->ws.Linv(r, c)); }
     }
+    Eigen::Matrix<double, kMpcMaxVars, 1> row;
     for (int i = 0; i < L.m; ++i) {
-      for (int r = 0; r < L.n; ++r) { ASSERT_EQ(ws->Mt(r, i), mpc->ws.Mt(r, i)) << "q " << q; }
-      ASSERT_EQ(ws->row_norm2(i), mpc->ws.row_norm2(i));
+      qp::integrator_row_dense(mpc->ws.rows, i, row);
+      for (int c = 0; c < L.n; ++c) {
+        ASSERT_NEAR(row(c), p.A(i, c), 1e-15 * (1.0 + std::fabs(p.A(i, c)))) << "q " << q << " A(" << i << ", " << c << ")";
+      }
+      ASSERT_NEAR(ws->row_norm2(i), mpc->ws.row_norm2(i), 1e-12 * ws->row_norm2(i)) << "q " << q << " row " << i;
     }
   }
 }

@@ -3,6 +3,8 @@
 # the QPS reader (host capacity 500 x 400 in static storage: Eigen's compile-time stack-size
 # guard is lifted for that target only).
 ecodrive_add_gtest(test_qp_solver SOURCES test_qp_solver.cpp LIBS ecodrive_firmware)
+# Structured (integrator) rows against the dense solver (qp/integrator_rows.hpp).
+ecodrive_add_gtest(test_qp_integrator_rows SOURCES test_qp_integrator_rows.cpp LIBS ecodrive_firmware)
 ecodrive_add_gtest(test_qp_nomalloc SOURCES test_qp_nomalloc.cpp LIBS ecodrive_firmware)
 ecodrive_add_gtest(test_qp_maros SOURCES test_qp_maros.cpp LIBS ecodrive_qps)
 target_compile_definitions(test_qp_maros PRIVATE EIGEN_STACK_ALLOCATION_LIMIT=0)

@@ -40,8 +40,11 @@ inline constexpr int kMaxPredictions = kRolePredictions + kMaxIntruders;
 using MpcQp = qp::Problem<kMpcMaxVars, kMpcMaxRows>;
 /// What the MPC keeps of its QP: f and the limits (H and A only exist during mpc_configure).
 using MpcQpData = qp::SolveData<kMpcMaxVars, kMpcMaxRows>;
-/// Solver workspace of the MPC QP.
-using MpcQpWorkspace = qp::Workspace<kMpcMaxVars, kMpcMaxRows>;
+/// Solver workspace of the MPC QP: its rows are the condensed double integrator's structured rows
+/// (qp::IntegratorRows, mpc_configure), so no n x m matrix is stored.
+using MpcQpWorkspace = qp::Workspace<kMpcMaxVars, kMpcMaxRows, qp::IntegratorRows<kMpcMaxVars>>;
+/// Solver workspace of the same QP with its rows stored densely (tests and tools, qp_setup on an MpcQp).
+using MpcQpDenseWorkspace = qp::Workspace<kMpcMaxVars, kMpcMaxRows>;
 
 /// Predicted predecessor positions s^P(k|t), k = 0..N (eqn prediction_no_cut_in,
 /// fused_prediction); `present` false means nobody is ahead (no cost term, no safety row).
@@ -136,8 +139,8 @@ double mpc_gy(const MpcController& mpc, int row, int j);
 /// factors it.
 double mpc_hessian_entry(const MpcController& mpc, int r, int c);
 
-/// Entry (i, c) of the QP's A (speed, two power lines, softened safety rows), as mpc_configure
-/// transforms it.
+/// Entry (i, c) of the QP's A (speed, two power lines, softened safety rows), from the
+/// condensation (mpc_configure gives the solver the same rows as qp::RowBlock coefficients).
 double mpc_row_entry(const MpcController& mpc, int i, int c);
 
 /// The whole QP of the configured MPC with H and A written out (f and limits of the last step),

@@ -18,6 +18,7 @@
 
 #include "ecodrive/eigen.hpp"
 #include "ecodrive/qp/gram_ldl.hpp"
+#include "ecodrive/qp/integrator_rows.hpp"
 
 namespace ecodrive::qp {
 
@@ -86,15 +87,24 @@ struct Problem : SolveData<NMax, MMax> {
   Eigen::Matrix<double, MMax, NMax> A;
 };
 
+/// General rows of any A (the default): their dual-space rows M = A R^{-1} stored as M'.
+template <int NMax, int MMax>
+struct DenseRows {
+  /// M' = (A R^{-1})' = L^{-1} A'; column i is row i of M, the general row in the dual space.
+  Eigen::Matrix<double, NMax, MMax> Mt;
+};
+
 /// Solver state (caller-owned, static for large capacities): the setup transform of H and A,
 /// the working set with its Gram factor, and the primal/dual solution of the last solve.
-template <int NMax, int MMax>
+/// `Rows` says how the general rows are held: DenseRows (any A, M' stored) or IntegratorRows
+/// (the condensed double integrator's structured rows, nothing n x m stored: integrator_rows.hpp).
+template <int NMax, int MMax, class Rows = DenseRows<NMax, MMax>>
 struct Workspace {
   // --- set by qp_setup (H = R'R with R = L', L lower Cholesky factor) ---
   /// L^{-1} = R^{-T}; column j (entries j..n-1) is row j of R^{-1}, the bound's dual-space row.
   Eigen::Matrix<double, NMax, NMax> Linv;
-  /// M' = (A R^{-1})' = L^{-1} A'; column i is row i of M, the general row in the dual space.
-  Eigen::Matrix<double, NMax, MMax> Mt;
+  /// The general rows (dense: M'; structured: their description and the solve's scratch).
+  Rows rows;
   Eigen::Matrix<double, NMax, 1> bound_norm2;  ///< ||row j of R^{-1}||^2
   Eigen::Matrix<double, MMax, 1> row_norm2;    ///< ||row i of M||^2
   Eigen::Matrix<double, NMax, 1> bound_norm;      ///< ||row j of R^{-1}||
@@ -146,20 +156,22 @@ Status qp_setup(Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob, cons
 /// matrix it is given (`src.hessian(Eigen::Matrix<double, NMax, NMax>&)`, into the workspace's
 /// factor storage, which is scratch at setup) and returns A(i, j) on demand (`src.a(i, j)`,
 /// called once per entry for the finiteness check and once for the transform). Same arithmetic
-/// and result as qp_setup on a Problem holding the same H and A.
-template <int NMax, int MMax, class Source>
-Status qp_setup_from(Workspace<NMax, MMax>& ws, int n, int m, const Source& src, const Settings& s = Settings{});
+/// and result as qp_setup on a Problem holding the same H and A. With IntegratorRows the rows
+/// are the ones described in ws.rows (integrator_rows_configure, before this call; m must equal
+/// their count) and `src.a` is not called.
+template <int NMax, int MMax, class Rows, class Source>
+Status qp_setup_from(Workspace<NMax, MMax, Rows>& ws, int n, int m, const Source& src, const Settings& s = Settings{});
 
 /// Solve for the current f and bounds; solution in ws.x, multipliers in ws.lambda_bounds /
 /// ws.lambda_rows (positive: upper side active, negative: lower side active). An optimal status
 /// is checked on its output: a non-finite x, Ax, multiplier or objective, or a limit violated by
 /// more than s.result_tol (1 + |limit|), gives kNumericalFailure instead.
-template <int NMax, int MMax>
-Result qp_solve(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, const Settings& s);
+template <int NMax, int MMax, class Rows>
+Result qp_solve(Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, const Settings& s);
 
 /// Forget the working set so that the next qp_solve starts cold.
-template <int NMax, int MMax>
-void qp_reset_working_set(Workspace<NMax, MMax>& ws);
+template <int NMax, int MMax, class Rows>
+void qp_reset_working_set(Workspace<NMax, MMax, Rows>& ws);
 
 }  // namespace ecodrive::qp
 

@@ -28,7 +28,7 @@ const double* dual_row(const Workspace<NMax, MMax>& ws, int id, int& start) {
     return ws.Linv.data() + static_cast<Eigen::Index>(id) * NMax;
   }
   start = 0;
-  return ws.Mt.data() + static_cast<Eigen::Index>(id - ws.n) * NMax;
+  return ws.rows.Mt.data() + static_cast<Eigen::Index>(id - ws.n) * NMax;
 }
 
 /// Inner product m_a' m_b of two dual-space constraint rows.
@@ -54,103 +54,40 @@ double dual_dot_vec(const Workspace<NMax, MMax>& ws, int id,
 }
 
 /// |m_id|^2.
-template <int NMax, int MMax>
-double dual_norm2(const Workspace<NMax, MMax>& ws, int id) {
+template <int NMax, int MMax, class Rows>
+double dual_norm2(const Workspace<NMax, MMax, Rows>& ws, int id) {
   return id < ws.n ? ws.bound_norm2(id) : ws.row_norm2(id - ws.n);
 }
 
 /// 1 / |m_id|.
-template <int NMax, int MMax>
-double dual_inv_norm(const Workspace<NMax, MMax>& ws, int id) {
+template <int NMax, int MMax, class Rows>
+double dual_inv_norm(const Workspace<NMax, MMax, Rows>& ws, int id) {
   return id < ws.n ? ws.bound_inv_norm(id) : ws.row_inv_norm(id - ws.n);
 }
 
-/// Lower and upper limit of constraint id in the primal space.
+// --- Products with the general rows. Dense rows (Workspace<NMax, MMax>): on the stored M'.
+// Integrator rows (IntegratorWorkspace): in the primal space, m_a' m_b = A_a H^{-1} A_b' and
+// M_W' lam = L^{-1} A_W' lam, with the O(n + m) structured products of integrator_rows.hpp and
+// two triangular products with L^{-1} (n^2/2 each) instead of the n x m matrix. ---
+
+/// m_id' u, the dual-space shift of constraint id's limits (dense rows).
 template <int NMax, int MMax>
-void limits(const Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, int id, double& lo, double& up) {
-  if (id < ws.n) {
-    lo = prob.lb(id);
-    up = prob.ub(id);
-  } else {
-    lo = prob.bl(id - ws.n);
-    up = prob.bu(id - ws.n);
-  }
+double dual_dot_u(const Workspace<NMax, MMax>& ws, int id) {
+  return dual_dot_vec(ws, id, ws.u);
 }
 
-/// Dual-space right-hand side d = b + m'u of constraint id on side (+1 upper, -1 lower, 0 eq).
+/// Prepare a solve once u is set (dense rows: nothing to prepare).
 template <int NMax, int MMax>
-double dual_rhs(const Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, int id, int side) {
-  double lo = 0.0;
-  double up = 0.0;
-  limits(ws, prob, id, lo, up);
-  const double b = side < 0 ? lo : up;
-  return b + dual_dot_vec(ws, id, ws.u);
+void begin_solve_rows(Workspace<NMax, MMax>& ws) {
+  static_cast<void>(ws);
 }
 
-/// State of constraint id in the working set.
+/// Gram column t1(p) = m_{w_p}' m_k of constraint k against the working set (dense rows).
 template <int NMax, int MMax>
-ConstraintState& state(Workspace<NMax, MMax>& ws, int id) {
-  return ws.in_w[static_cast<std::size_t>(id)];
-}
-
-/// Empty the working set.
-template <int NMax, int MMax>
-void clear_working_set(Workspace<NMax, MMax>& ws) {
+void gram_column(Workspace<NMax, MMax>& ws, int k) {
   for (int p = 0; p < ws.w_size; ++p) {
-    state(ws, ws.w_id[static_cast<std::size_t>(p)]) = ConstraintState::kInactive;
-  }
-  ws.w_size = 0;
-  ws.factor.size = 0;
-}
-
-/// Gram column t1 = M_W m_k, forward solve and pivot of appending k; r = D^{-1}L^{-1}M_W m_k in
-/// t2. Returns true when k is linearly independent of W (pivot > pivot_tol |m_k|^2, |W| < n).
-template <int NMax, int MMax>
-bool try_factor_row(Workspace<NMax, MMax>& ws, int k, double pivot_tol, double& pivot) {
-  const int s = ws.w_size;
-  for (int p = 0; p < s; ++p) {
     ws.t1(p) = dual_dot(ws, ws.w_id[static_cast<std::size_t>(p)], k);
   }
-  gram_forward(ws.factor, ws.t1);
-  const double nk = dual_norm2(ws, k);
-  pivot = nk;
-  for (int p = 0; p < s; ++p) {
-    ws.t2(p) = ws.t1(p) / ws.factor.D(p);
-    pivot -= ws.t1(p) * ws.t2(p);
-  }
-  // With n rows in W every further row is dependent; never trust round-off beyond that (it
-  // would also overflow the fixed-size working set).
-  return s < ws.n && pivot > pivot_tol * nk;
-}
-
-/// Append k (after a successful try_factor_row) to W with multiplier lam_k.
-template <int NMax, int MMax>
-void append_row(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, int k, int side, double pivot,
-                double lam_k) {
-  const int s = ws.w_size;
-  gram_append(ws.factor, ws.t2, pivot);
-  ws.w_id[static_cast<std::size_t>(s)] = k;
-  ws.w_side[static_cast<std::size_t>(s)] = side;
-  ws.lam(s) = lam_k;
-  ws.dW(s) = dual_rhs(ws, prob, k, side);
-  state(ws, k) = ConstraintState::kActive;
-  ws.w_size = s + 1;
-}
-
-/// Remove working-set position p (its multiplier is zero) and downdate the factor.
-template <int NMax, int MMax>
-void remove_row(Workspace<NMax, MMax>& ws, int p) {
-  const int s = ws.w_size;
-  state(ws, ws.w_id[static_cast<std::size_t>(p)]) = ConstraintState::kInactive;
-  gram_remove(ws.factor, p, ws.t2);
-  for (int q = p; q + 1 < s; ++q) {
-    const auto qi = static_cast<std::size_t>(q);
-    ws.w_id[qi] = ws.w_id[qi + 1];
-    ws.w_side[qi] = ws.w_side[qi + 1];
-    ws.lam(q) = ws.lam(q + 1);
-    ws.dW(q) = ws.dW(q + 1);
-  }
-  ws.w_size = s - 1;
 }
 
 /// Primal point of the current multipliers: Rx = -M_W' lam - u, x = R^{-1} Rx, Ax = M Rx.
@@ -167,14 +104,12 @@ void compute_primal(Workspace<NMax, MMax>& ws) {
     ws.x(j) = ws.Linv.col(j).segment(j, n - j).dot(ws.v.segment(j, n - j));
   }
   // Ax = M (R x) on the stored M' (column i of M' is row i of M: M is M' read row-major).
-  gemv_row_major(ws.m, n, ws.Mt.data(), NMax, ws.v.data(), ws.Ax.data());
+  gemv_row_major(ws.m, n, ws.rows.Mt.data(), NMax, ws.v.data(), ws.Ax.data());
 }
 
-/// One step of iterative refinement of the stationary multipliers against the true rows:
-/// res = -d_W + M_W v with v = -M_W' lam*, lam* += G^{-1} res (corrects drift of the updated
-/// factor on long or ill-conditioned working sets). Uses ws.v and ws.t1 as scratch.
+/// Residual of the refinement: v = -M_W' lam*, t1 = M_W v - d_W (dense rows).
 template <int NMax, int MMax>
-void refine_multipliers(Workspace<NMax, MMax>& ws) {
+void refinement_residual(Workspace<NMax, MMax>& ws) {
   const int n = ws.n;
   const int sz = ws.w_size;
   ws.v.head(n).setZero();
@@ -186,6 +121,216 @@ void refine_multipliers(Workspace<NMax, MMax>& ws) {
   for (int p = 0; p < sz; ++p) {
     ws.t1(p) = dual_dot_vec(ws, ws.w_id[static_cast<std::size_t>(p)], ws.v) - ws.dW(p);
   }
+}
+
+/// Workspace whose general rows are the structured rows of a condensed double integrator.
+template <int NMax, int MMax>
+using IntegratorWorkspace = Workspace<NMax, MMax, IntegratorRows<NMax>>;
+
+/// Column vector of the workspace's capacity.
+template <int NMax>
+using Vec = Eigen::Matrix<double, NMax, 1>;
+
+/// z = L^{-1} g on the first n entries (column sweep; zero entries of g cost nothing).
+template <int NMax, int MMax, class Rows>
+void linv_times(const Workspace<NMax, MMax, Rows>& ws, int n, const Vec<NMax>& g, Vec<NMax>& z) {
+  z.head(n).setZero();
+  for (int j = 0; j < n; ++j) {
+    if (g(j) != 0.0) {
+      z.segment(j, n - j) += g(j) * ws.Linv.col(j).segment(j, n - j);
+    }
+  }
+}
+
+/// x = L^{-T} v = R^{-1} v on the first n entries.
+template <int NMax, int MMax, class Rows>
+void linv_t_times(const Workspace<NMax, MMax, Rows>& ws, int n, const Vec<NMax>& v, Vec<NMax>& x) {
+  for (int j = 0; j < n; ++j) {
+    x(j) = ws.Linv.col(j).segment(j, n - j).dot(v.segment(j, n - j));
+  }
+}
+
+/// A_id y of constraint id (a bound: y_id), given the prefix sums p, q of y.
+template <int NMax, int MMax>
+double primal_row_value(const IntegratorWorkspace<NMax, MMax>& ws, int id, const Vec<NMax>& y,
+                        const Vec<NMax>& p, const Vec<NMax>& q) {
+  return id < ws.n ? y(id) : integrator_row_value(ws.rows, id - ws.n, y, p, q);
+}
+
+/// rows.g = A_W' w, the primal combination of the working set's rows with weights w.
+template <int NMax, int MMax>
+void working_set_adjoint(IntegratorWorkspace<NMax, MMax>& ws, const Vec<NMax>& w) {
+  IntegratorRows<NMax>& r = ws.rows;
+  integrator_adjoint_begin(r, ws.n);
+  for (int p = 0; p < ws.w_size; ++p) {
+    const int id = ws.w_id[static_cast<std::size_t>(p)];
+    if (id < ws.n) {
+      r.g(id) += w(p);
+    } else {
+      integrator_adjoint_add(r, id - ws.n, w(p));
+    }
+  }
+  integrator_adjoint_end(r);
+}
+
+/// m_id' u = A_id H^{-1} f (integrator rows; w0 = H^{-1} f from begin_solve_rows).
+template <int NMax, int MMax>
+double dual_dot_u(const IntegratorWorkspace<NMax, MMax>& ws, int id) {
+  return primal_row_value(ws, id, ws.rows.w0, ws.rows.p0, ws.rows.q0);
+}
+
+/// Prepare a solve once u is set: w0 = R^{-1} u = H^{-1} f and its prefix sums.
+template <int NMax, int MMax>
+void begin_solve_rows(IntegratorWorkspace<NMax, MMax>& ws) {
+  IntegratorRows<NMax>& r = ws.rows;
+  linv_t_times(ws, ws.n, ws.u, r.w0);
+  integrator_prefix(r.nf, r.w0, r.p0, r.q0);
+}
+
+/// Gram column t1(p) = A_{w_p} H^{-1} A_k' (integrator rows): y = R^{-1} L^{-1} A_k', then the
+/// structured rows of the working set times y.
+template <int NMax, int MMax>
+void gram_column(IntegratorWorkspace<NMax, MMax>& ws, int k) {
+  IntegratorRows<NMax>& r = ws.rows;
+  const int n = ws.n;
+  if (k < n) {  // L^{-1} e_k is column k of L^{-1}
+    r.z.head(n).setZero();
+    r.z.segment(k, n - k) = ws.Linv.col(k).segment(k, n - k);
+  } else {
+    integrator_row_dense(r, k - n, r.g);
+    linv_times(ws, n, r.g, r.z);
+  }
+  linv_t_times(ws, n, r.z, r.y);
+  integrator_prefix(r.nf, r.y, r.p, r.q);
+  for (int p = 0; p < ws.w_size; ++p) {
+    ws.t1(p) = primal_row_value(ws, ws.w_id[static_cast<std::size_t>(p)], r.y, r.p, r.q);
+  }
+}
+
+/// Primal point of the current multipliers (integrator rows): Rx = -u - L^{-1} A_W' lam,
+/// x = R^{-1} Rx, Ax with the structured rows.
+template <int NMax, int MMax>
+void compute_primal(IntegratorWorkspace<NMax, MMax>& ws) {
+  IntegratorRows<NMax>& r = ws.rows;
+  const int n = ws.n;
+  working_set_adjoint(ws, ws.lam);
+  linv_times(ws, n, r.g, r.z);
+  ws.v.head(n) = -ws.u.head(n) - r.z.head(n);
+  linv_t_times(ws, n, ws.v, ws.x);
+  integrator_prefix(r.nf, ws.x, r.p, r.q);
+  for (int i = 0; i < ws.m; ++i) {
+    ws.Ax(i) = integrator_row_value(r, i, ws.x, r.p, r.q);
+  }
+}
+
+/// Residual of the refinement (integrator rows): v = -L^{-1} A_W' lam*, t1 = A_W R^{-1} v - d_W.
+template <int NMax, int MMax>
+void refinement_residual(IntegratorWorkspace<NMax, MMax>& ws) {
+  IntegratorRows<NMax>& r = ws.rows;
+  const int n = ws.n;
+  working_set_adjoint(ws, ws.lam_star);
+  linv_times(ws, n, r.g, r.z);
+  ws.v.head(n) = -r.z.head(n);
+  linv_t_times(ws, n, ws.v, r.y);
+  integrator_prefix(r.nf, r.y, r.p, r.q);
+  for (int p = 0; p < ws.w_size; ++p) {
+    ws.t1(p) = primal_row_value(ws, ws.w_id[static_cast<std::size_t>(p)], r.y, r.p, r.q) - ws.dW(p);
+  }
+}
+
+/// Lower and upper limit of constraint id in the primal space.
+template <int NMax, int MMax, class Rows>
+void limits(const Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, int id, double& lo, double& up) {
+  if (id < ws.n) {
+    lo = prob.lb(id);
+    up = prob.ub(id);
+  } else {
+    lo = prob.bl(id - ws.n);
+    up = prob.bu(id - ws.n);
+  }
+}
+
+/// Dual-space right-hand side d = b + m'u of constraint id on side (+1 upper, -1 lower, 0 eq).
+template <int NMax, int MMax, class Rows>
+double dual_rhs(const Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, int id, int side) {
+  double lo = 0.0;
+  double up = 0.0;
+  limits(ws, prob, id, lo, up);
+  const double b = side < 0 ? lo : up;
+  return b + dual_dot_u(ws, id);
+}
+
+/// State of constraint id in the working set.
+template <int NMax, int MMax, class Rows>
+ConstraintState& state(Workspace<NMax, MMax, Rows>& ws, int id) {
+  return ws.in_w[static_cast<std::size_t>(id)];
+}
+
+/// Empty the working set.
+template <int NMax, int MMax, class Rows>
+void clear_working_set(Workspace<NMax, MMax, Rows>& ws) {
+  for (int p = 0; p < ws.w_size; ++p) {
+    state(ws, ws.w_id[static_cast<std::size_t>(p)]) = ConstraintState::kInactive;
+  }
+  ws.w_size = 0;
+  ws.factor.size = 0;
+}
+
+/// Gram column t1 = M_W m_k, forward solve and pivot of appending k; r = D^{-1}L^{-1}M_W m_k in
+/// t2. Returns true when k is linearly independent of W (pivot > pivot_tol |m_k|^2, |W| < n).
+template <int NMax, int MMax, class Rows>
+bool try_factor_row(Workspace<NMax, MMax, Rows>& ws, int k, double pivot_tol, double& pivot) {
+  const int s = ws.w_size;
+  gram_column(ws, k);
+  gram_forward(ws.factor, ws.t1);
+  const double nk = dual_norm2(ws, k);
+  pivot = nk;
+  for (int p = 0; p < s; ++p) {
+    ws.t2(p) = ws.t1(p) / ws.factor.D(p);
+    pivot -= ws.t1(p) * ws.t2(p);
+  }
+  // With n rows in W every further row is dependent; never trust round-off beyond that (it
+  // would also overflow the fixed-size working set).
+  return s < ws.n && pivot > pivot_tol * nk;
+}
+
+/// Append k (after a successful try_factor_row) to W with multiplier lam_k.
+template <int NMax, int MMax, class Rows>
+void append_row(Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, int k, int side, double pivot,
+                double lam_k) {
+  const int s = ws.w_size;
+  gram_append(ws.factor, ws.t2, pivot);
+  ws.w_id[static_cast<std::size_t>(s)] = k;
+  ws.w_side[static_cast<std::size_t>(s)] = side;
+  ws.lam(s) = lam_k;
+  ws.dW(s) = dual_rhs(ws, prob, k, side);
+  state(ws, k) = ConstraintState::kActive;
+  ws.w_size = s + 1;
+}
+
+/// Remove working-set position p (its multiplier is zero) and downdate the factor.
+template <int NMax, int MMax, class Rows>
+void remove_row(Workspace<NMax, MMax, Rows>& ws, int p) {
+  const int s = ws.w_size;
+  state(ws, ws.w_id[static_cast<std::size_t>(p)]) = ConstraintState::kInactive;
+  gram_remove(ws.factor, p, ws.t2);
+  for (int q = p; q + 1 < s; ++q) {
+    const auto qi = static_cast<std::size_t>(q);
+    ws.w_id[qi] = ws.w_id[qi + 1];
+    ws.w_side[qi] = ws.w_side[qi + 1];
+    ws.lam(q) = ws.lam(q + 1);
+    ws.dW(q) = ws.dW(q + 1);
+  }
+  ws.w_size = s - 1;
+}
+
+/// One step of iterative refinement of the stationary multipliers against the true rows:
+/// res = -d_W + M_W v with v = -M_W' lam*, lam* += G^{-1} res (corrects drift of the updated
+/// factor on long or ill-conditioned working sets). Uses ws.v and ws.t1 as scratch.
+template <int NMax, int MMax, class Rows>
+void refine_multipliers(Workspace<NMax, MMax, Rows>& ws) {
+  const int sz = ws.w_size;
+  refinement_residual(ws);
   gram_solve(ws.factor, ws.t1);
   for (int p = 0; p < sz; ++p) {
     ws.lam_star(p) += ws.t1(p);
@@ -218,8 +363,8 @@ inline double violation(double val, double lo, double up, double norm, double in
 
 /// Most violated constraint not in W (largest scaled violation > tol, lowest id on ties);
 /// returns -1 when x is primal feasible.
-template <int NMax, int MMax>
-int most_violated(const Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, double tol, int& sign) {
+template <int NMax, int MMax, class Rows>
+int most_violated(const Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, double tol, int& sign) {
   int best = -1;
   double best_v = 0.0;
   sign = 0;
@@ -285,8 +430,8 @@ inline bool settings_valid(const Settings& s) {
 /// Warm start: refactor the previous working set against the current limits, keeping the
 /// constraints whose side still exists and that stay linearly independent; multipliers start
 /// at 0 (dual feasible). Wrong-sign ones are then dropped by the main loop's first steps.
-template <int NMax, int MMax>
-void rebuild_working_set(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, const Settings& s) {
+template <int NMax, int MMax, class Rows>
+void rebuild_working_set(Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, const Settings& s) {
   const int old = ws.w_size;
   for (int p = 0; p < old; ++p) {
     const auto pi = static_cast<std::size_t>(p);
@@ -319,8 +464,8 @@ void rebuild_working_set(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>&
 
 /// An all-zero row can only be checked on its data: 0 must lie within [bl, bu]. If some row
 /// fails, writes its certificate and returns true (infeasible).
-template <int NMax, int MMax>
-bool zero_row_infeasible(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, double primal_tol) {
+template <int NMax, int MMax, class Rows>
+bool zero_row_infeasible(Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, double primal_tol) {
   for (int i = 0; i < ws.m; ++i) {
     if (ws.row_norm2(i) == 0.0 && (prob.bl(i) > primal_tol || prob.bu(i) < -primal_tol)) {
       ws.cert_bounds.head(ws.n).setZero();
@@ -334,8 +479,8 @@ bool zero_row_infeasible(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>&
 }
 
 /// u = R^{-T} f = L^{-1} f, the shift of the least-distance problem.
-template <int NMax, int MMax>
-void shift_linear_term(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob) {
+template <int NMax, int MMax, class Rows>
+void shift_linear_term(Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob) {
   const int n = ws.n;
   ws.u.head(n).setZero();
   for (int j = 0; j < n; ++j) {
@@ -345,8 +490,8 @@ void shift_linear_term(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& p
 
 /// Step 1, stationary point of W: (M_W M_W') lam* = -d_W with the factor, then one step of
 /// iterative refinement against the true rows.
-template <int NMax, int MMax>
-void stationary_point(Workspace<NMax, MMax>& ws) {
+template <int NMax, int MMax, class Rows>
+void stationary_point(Workspace<NMax, MMax, Rows>& ws) {
   const int sz = ws.w_size;
   for (int p = 0; p < sz; ++p) {
     ws.lam_star(p) = -ws.dW(p);
@@ -360,8 +505,8 @@ void stationary_point(Workspace<NMax, MMax>& ws) {
 /// Step 2a, ratio test from lam towards lam*: the W position of the first inequality whose
 /// multiplier changes sign (ties: the most negative lam*) and the step alpha to it; -1 when lam*
 /// is dual feasible (no wrong-sign multiplier beyond dual_tol).
-template <int NMax, int MMax>
-int blocking_constraint(const Workspace<NMax, MMax>& ws, double dual_tol, double& alpha) {
+template <int NMax, int MMax, class Rows>
+int blocking_constraint(const Workspace<NMax, MMax, Rows>& ws, double dual_tol, double& alpha) {
   int block = -1;
   alpha = 1.0;
   double worst = 0.0;
@@ -386,8 +531,8 @@ int blocking_constraint(const Workspace<NMax, MMax>& ws, double dual_tol, double
 
 /// Step 2b, dual step: lam += alpha (lam* - lam) (round-off sign flips clipped to 0), then remove
 /// the blocking constraint at W position `block`.
-template <int NMax, int MMax>
-void dual_step(Workspace<NMax, MMax>& ws, int block, double alpha) {
+template <int NMax, int MMax, class Rows>
+void dual_step(Workspace<NMax, MMax, Rows>& ws, int block, double alpha) {
   for (int p = 0; p < ws.w_size; ++p) {
     ws.lam(p) += alpha * (ws.lam_star(p) - ws.lam(p));
     const int sg = ws.w_side[static_cast<std::size_t>(p)];
@@ -400,8 +545,8 @@ void dual_step(Workspace<NMax, MMax>& ws, int block, double alpha) {
 }
 
 /// Step 3, the stationary point is dual feasible: lam = lam* and the primal point of it.
-template <int NMax, int MMax>
-void take_stationary_point(Workspace<NMax, MMax>& ws) {
+template <int NMax, int MMax, class Rows>
+void take_stationary_point(Workspace<NMax, MMax, Rows>& ws) {
   for (int p = 0; p < ws.w_size; ++p) {
     ws.lam(p) = ws.lam_star(p);
   }
@@ -410,16 +555,16 @@ void take_stationary_point(Workspace<NMax, MMax>& ws) {
 
 /// Step 4b, singular direction: k depends on W, m_k = M_W' c. Turns the forward-solved Gram
 /// column of try_factor_row (t2) into c = G^{-1} M_W m_k.
-template <int NMax, int MMax>
-void singular_direction(Workspace<NMax, MMax>& ws) {
+template <int NMax, int MMax, class Rows>
+void singular_direction(Workspace<NMax, MMax, Rows>& ws) {
   gram_backward(ws.factor, ws.t2);
 }
 
 /// Step 4c, ratio test along the dual ray p = sk (-c, 1): the W position of the first inequality
 /// whose multiplier reaches 0 (ties: the largest |direction|) and the step to it; -1 if none, i.e.
 /// the dual is unbounded along the ray. Directions below ray_tol |m_k| / |m_p| count as zero.
-template <int NMax, int MMax>
-int ray_blocking_constraint(const Workspace<NMax, MMax>& ws, int k, int sk, double ray_tol, double& step) {
+template <int NMax, int MMax, class Rows>
+int ray_blocking_constraint(const Workspace<NMax, MMax, Rows>& ws, int k, int sk, double ray_tol, double& step) {
   const double nk = std::sqrt(dual_norm2(ws, k));
   int jb = -1;
   double ab = 0.0;
@@ -444,8 +589,8 @@ int ray_blocking_constraint(const Workspace<NMax, MMax>& ws, int k, int sk, doub
 
 /// Step 4d, dual ray step of length `step` along p (the quadratic term is flat along it), then
 /// remove the blocker at W position `block`.
-template <int NMax, int MMax>
-void dual_ray_step(Workspace<NMax, MMax>& ws, int block, double step, int sk) {
+template <int NMax, int MMax, class Rows>
+void dual_ray_step(Workspace<NMax, MMax, Rows>& ws, int block, double step, int sk) {
   for (int p = 0; p < ws.w_size; ++p) {
     ws.lam(p) += step * (-sk * ws.t2(p));
     const int sg = ws.w_side[static_cast<std::size_t>(p)];
@@ -460,8 +605,8 @@ void dual_ray_step(Workspace<NMax, MMax>& ws, int block, double step, int sk) {
 /// Step 4e, infeasibility certificate of a dual ray without blocker: y = sk (-c, 1) on W and k
 /// into ws.cert_* with its gap sum(y > 0 ? y up : y lo). Returns true when the gap is within
 /// primal_tol of its limits, i.e. round-off of a dependent, consistent row, not infeasibility.
-template <int NMax, int MMax>
-bool infeasibility_certificate(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, int k, int sk,
+template <int NMax, int MMax, class Rows>
+bool infeasibility_certificate(Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, int k, int sk,
                                double primal_tol) {
   const int n = ws.n;
   const int s2 = ws.w_size;
@@ -507,8 +652,8 @@ enum class AddOutcome : std::uint8_t {
 /// ray, (d) dual ray step removing the blocker, and retry; (e) without a blocker the certificate
 /// decides between infeasible and skipped. Every change or skip counts in `it`, capped at
 /// s.max_iterations; at most max_iterations + 1 tries.
-template <int NMax, int MMax>
-AddOutcome add_most_violated(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, const Settings& s, int k,
+template <int NMax, int MMax, class Rows>
+AddOutcome add_most_violated(Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, const Settings& s, int k,
                              int sk, int& it) {
   const int cap = s.max_iterations;
   double lo = 0.0;
@@ -549,8 +694,8 @@ AddOutcome add_most_violated(Workspace<NMax, MMax>& ws, const SolveData<NMax, MM
 
 /// Multipliers of W into ws.lambda_bounds / ws.lambda_rows (zero elsewhere); skipped
 /// constraints become inactive again.
-template <int NMax, int MMax>
-void store_multipliers(Workspace<NMax, MMax>& ws) {
+template <int NMax, int MMax, class Rows>
+void store_multipliers(Workspace<NMax, MMax, Rows>& ws) {
   const int n = ws.n;
   for (int id = 0; id < n + ws.m; ++id) {
     if (state(ws, id) == ConstraintState::kSkipped) {
@@ -577,8 +722,8 @@ inline bool beyond_limits(double val, double lo, double up, double tol) {
 /// Step 5, output check of an optimal result: x, Ax, the multipliers and the objective are
 /// finite, and x and Ax lie within their limits to result_tol (relative, as the primal KKT
 /// residual). False means the result cannot be trusted (data beyond double precision).
-template <int NMax, int MMax>
-bool result_valid(const Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, double result_tol,
+template <int NMax, int MMax, class Rows>
+bool result_valid(const Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, double result_tol,
                   double objective) {
   if (!finite(objective)) {
     return false;
@@ -600,8 +745,8 @@ bool result_valid(const Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& 
 
 }  // namespace detail
 
-template <int NMax, int MMax>
-void qp_reset_working_set(Workspace<NMax, MMax>& ws) {
+template <int NMax, int MMax, class Rows>
+void qp_reset_working_set(Workspace<NMax, MMax, Rows>& ws) {
   detail::clear_working_set(ws);
 }
 
@@ -626,8 +771,80 @@ Status qp_setup(Workspace<NMax, MMax>& ws, const Problem<NMax, MMax>& prob, cons
   return qp_setup_from(ws, prob.n, prob.m, detail::StoredMatrices<NMax, MMax>{prob}, s);
 }
 
+namespace detail {
+
+/// The source's A is finite (dense rows; checked before the factorisation).
 template <int NMax, int MMax, class Source>
-Status qp_setup_from(Workspace<NMax, MMax>& ws, int n, int m, const Source& src, const Settings& s) {
+bool rows_input_valid(const Workspace<NMax, MMax>& ws, int n, int m, const Source& src) {
+  static_cast<void>(ws);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < m; ++i) {
+      if (!finite(src.a(i, j))) { return false; }
+    }
+  }
+  return true;
+}
+
+/// The described rows match the setup's sizes (integrator rows; their coefficients were
+/// checked by integrator_rows_configure).
+template <int NMax, int MMax, class Source>
+bool rows_input_valid(const IntegratorWorkspace<NMax, MMax>& ws, int n, int m, const Source& src) {
+  static_cast<void>(src);
+  const IntegratorRows<NMax>& r = ws.rows;
+  return r.nf > 0 && r.nf + (r.extra_col >= 0 ? 1 : 0) == n && integrator_row_count(r) == m;
+}
+
+/// Norms of the dual-space row i (|m_i|^2 = nr) into the workspace.
+template <int NMax, int MMax, class Rows>
+void store_row_norm(Workspace<NMax, MMax, Rows>& ws, int i, double nr) {
+  ws.row_norm2(i) = nr;
+  ws.row_norm(i) = std::sqrt(nr);
+  // An all-zero row has no dual-space direction: treat it as never violated (checked on data).
+  ws.row_inv_norm(i) = nr > 0.0 ? 1.0 / std::sqrt(nr) : 0.0;
+}
+
+/// Dense rows: M' = L^{-1} A' (column i = sum_j A(i, j) L^{-1}(:, j)) and its row norms.
+template <int NMax, int MMax, class Source>
+Status setup_rows(Workspace<NMax, MMax>& ws, int n, int m, const Source& src) {
+  Eigen::Matrix<double, NMax, MMax>& mt = ws.rows.Mt;
+  for (int i = 0; i < m; ++i) {
+    mt.col(i).head(n).setZero();
+    for (int j = 0; j < n; ++j) {
+      const double a = src.a(i, j);
+      if (a != 0.0) {
+        mt.col(i).segment(j, n - j) += a * ws.Linv.col(j).segment(j, n - j);
+      }
+    }
+    const double nr = mt.col(i).head(n).squaredNorm();
+    if (!finite(nr)) {
+      return Status::kNumericalFailure;  // A R^{-1} overflows
+    }
+    store_row_norm(ws, i, nr);
+  }
+  return Status::kOptimal;
+}
+
+/// Integrator rows: only the row norms |L^{-1} A_i'|^2 (nothing n x m is stored).
+template <int NMax, int MMax, class Source>
+Status setup_rows(IntegratorWorkspace<NMax, MMax>& ws, int n, int m, const Source& src) {
+  static_cast<void>(src);
+  IntegratorRows<NMax>& r = ws.rows;
+  for (int i = 0; i < m; ++i) {
+    integrator_row_dense(r, i, r.g);
+    linv_times(ws, n, r.g, r.z);
+    const double nr = r.z.head(n).squaredNorm();
+    if (!finite(nr)) {
+      return Status::kNumericalFailure;  // A R^{-1} overflows
+    }
+    store_row_norm(ws, i, nr);
+  }
+  return Status::kOptimal;
+}
+
+}  // namespace detail
+
+template <int NMax, int MMax, class Rows, class Source>
+Status qp_setup_from(Workspace<NMax, MMax, Rows>& ws, int n, int m, const Source& src, const Settings& s) {
   ws.ready = false;
   ws.in_w.fill(ConstraintState::kInactive);
   ws.w_size = 0;
@@ -654,9 +871,9 @@ Status qp_setup_from(Workspace<NMax, MMax>& ws, int n, int m, const Source& src,
         return Status::kInvalidInput;  // H must be symmetric
       }
     }
-    for (int i = 0; i < m; ++i) {
-      if (!detail::finite(src.a(i, j))) { return Status::kInvalidInput; }
-    }
+  }
+  if (!detail::rows_input_valid(ws, n, m, src)) {
+    return Status::kInvalidInput;
   }
   if (!cholesky_lower(ws.factor.L, n, s.cholesky_tol)) {
     return Status::kNotConvex;
@@ -671,23 +888,9 @@ Status qp_setup_from(Workspace<NMax, MMax>& ws, int n, int m, const Source& src,
     ws.bound_norm(j) = std::sqrt(nb);
     ws.bound_inv_norm(j) = 1.0 / ws.bound_norm(j);
   }
-  // M' = L^{-1} A': column i = sum_j A(i, j) L^{-1}(:, j).
-  for (int i = 0; i < m; ++i) {
-    ws.Mt.col(i).head(n).setZero();
-    for (int j = 0; j < n; ++j) {
-      const double a = src.a(i, j);
-      if (a != 0.0) {
-        ws.Mt.col(i).segment(j, n - j) += a * ws.Linv.col(j).segment(j, n - j);
-      }
-    }
-    const double nr = ws.Mt.col(i).head(n).squaredNorm();
-    if (!detail::finite(nr)) {
-      return Status::kNumericalFailure;  // A R^{-1} overflows
-    }
-    ws.row_norm2(i) = nr;
-    ws.row_norm(i) = std::sqrt(nr);
-    // An all-zero row has no dual-space direction: treat it as never violated (checked on data).
-    ws.row_inv_norm(i) = nr > 0.0 ? 1.0 / std::sqrt(nr) : 0.0;
+  const Status rows_status = detail::setup_rows(ws, n, m, src);
+  if (rows_status != Status::kOptimal) {
+    return rows_status;
   }
   ws.n = n;
   ws.m = m;
@@ -700,8 +903,8 @@ Status qp_setup_from(Workspace<NMax, MMax>& ws, int n, int m, const Source& src,
 // nothing is violated, else (4) add the most violated constraint, through the singular direction
 // and the dual ray while it depends on W, ending in an infeasibility certificate if the ray has
 // no blocker; (5) an optimal result is checked on its output. docs/qp_solver.md.
-template <int NMax, int MMax>
-Result qp_solve(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, const Settings& s) {
+template <int NMax, int MMax, class Rows>
+Result qp_solve(Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, const Settings& s) {
   Result res;
   if (!ws.ready) {
     res.status = Status::kNotSetUp;
@@ -717,6 +920,7 @@ Result qp_solve(Workspace<NMax, MMax>& ws, const SolveData<NMax, MMax>& prob, co
     return res;
   }
   detail::shift_linear_term(ws, prob);
+  detail::begin_solve_rows(ws);
   if (s.warm_start && ws.w_size > 0) {
     detail::rebuild_working_set(ws, prob, s);
   } else {
