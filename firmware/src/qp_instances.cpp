@@ -29,8 +29,7 @@ const char* status_name(Status s) {
 template Status qp_setup<51, 200>(Workspace<51, 200>&, const Problem<51, 200>&, const Settings&);
 template Result qp_solve<51, 200>(Workspace<51, 200>&, const SolveData<51, 200>&, const Settings&);
 template void qp_reset_working_set<51, 200>(Workspace<51, 200>&);
-template Result qp_solve<51, 200>(Workspace<51, 200, IntegratorRows<51>>&, const SolveData<51, 200>&,
-                                   const Settings&);
+template Result qp_solve<51, 200>(Workspace<51, 200, IntegratorRows<51>>&, const SolveData<51, 200>&, const Settings&);
 template void qp_reset_working_set<51, 200>(Workspace<51, 200, IntegratorRows<51>>&);
 template SoftenResult soften_rows<51, 200>(Problem<51, 200>&, int, int, double, double);
 

@@ -247,7 +247,8 @@ TEST(MpcClosedForm, EqualsTheExplicitCondensationBitForBit) {
     for (int i = 0; i < L.m; ++i) {
       qp::integrator_row_dense(mpc->ws.rows, i, row);
       for (int c = 0; c < L.n; ++c) {
-        ASSERT_NEAR(row(c), p.A(i, c), 1e-15 * (1.0 + std::fabs(p.A(i, c)))) << "q " << q << " A(" << i << ", " << c << ")";
+        ASSERT_NEAR(row(c), p.A(i, c), 1e-15 * (1.0 + std::fabs(p.A(i, c))))
+            << "q " << q << " A(" << i << ", " << c << ")";
       }
       ASSERT_NEAR(ws->row_norm2(i), mpc->ws.row_norm2(i), 1e-12 * ws->row_norm2(i)) << "q " << q << " row " << i;
     }

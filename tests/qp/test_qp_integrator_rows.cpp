@@ -14,9 +14,9 @@
 namespace ecodrive::qp {
 namespace {
 
-constexpr int kNf = 14;          // integrator variables
-constexpr int kN = kNf + 1;      // plus the extra (slack) column
-constexpr int kM = 4 * kNf;      // four blocks of kNf rows
+constexpr int kNf = 14;      // integrator variables
+constexpr int kN = kNf + 1;  // plus the extra (slack) column
+constexpr int kM = 4 * kNf;  // four blocks of kNf rows
 using Dense = Workspace<kN, kM>;
 using Structured = Workspace<kN, kM, IntegratorRows<kN>>;
 using Prob = Problem<kN, kM>;
@@ -96,9 +96,7 @@ TEST(IntegratorRows, ProductsEqualTheRowsWrittenOut) {
     }
     integrator_adjoint_end(r);
     const Eigen::Matrix<double, kN, 1> at = g_prob.A.transpose() * w;
-    for (int c = 0; c < kN; ++c) {
-      EXPECT_NEAR(r.g(c), at(c), 1e-12 * (1.0 + std::fabs(at(c)))) << "column " << c;
-    }
+    for (int c = 0; c < kN; ++c) { EXPECT_NEAR(r.g(c), at(c), 1e-12 * (1.0 + std::fabs(at(c)))) << "column " << c; }
   }
 }
 
@@ -108,9 +106,9 @@ TEST(IntegratorRows, ConfigureAndSetupRejectRowsThatDoNotFit) {
   random_blocks(rng, b);
   EXPECT_TRUE(integrator_rows_configure(g_str.rows, kNf, kNf, b, 4));
   EXPECT_FALSE(integrator_rows_configure(g_str.rows, kNf, kNf, b, kMaxRowBlocks + 1));
-  EXPECT_FALSE(integrator_rows_configure(g_str.rows, kN, kN, b, 4));       // n beyond capacity
-  EXPECT_FALSE(integrator_rows_configure(g_str.rows, kNf, kNf + 1, b, 4)); // extra column not at nf
-  EXPECT_FALSE(integrator_rows_configure(g_str.rows, kNf, -1, b, 4));      // an extra coefficient, no column
+  EXPECT_FALSE(integrator_rows_configure(g_str.rows, kN, kN, b, 4));        // n beyond capacity
+  EXPECT_FALSE(integrator_rows_configure(g_str.rows, kNf, kNf + 1, b, 4));  // extra column not at nf
+  EXPECT_FALSE(integrator_rows_configure(g_str.rows, kNf, -1, b, 4));       // an extra coefficient, no column
   RowBlock bad = b[0];
   bad.end_offset = 1;  // row kNf - 1 would reach column kNf
   EXPECT_FALSE(integrator_rows_configure(g_str.rows, kNf, kNf, &bad, 1));

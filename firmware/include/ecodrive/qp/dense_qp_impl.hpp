@@ -85,9 +85,7 @@ void begin_solve_rows(Workspace<NMax, MMax>& ws) {
 /// Gram column t1(p) = m_{w_p}' m_k of constraint k against the working set (dense rows).
 template <int NMax, int MMax>
 void gram_column(Workspace<NMax, MMax>& ws, int k) {
-  for (int p = 0; p < ws.w_size; ++p) {
-    ws.t1(p) = dual_dot(ws, ws.w_id[static_cast<std::size_t>(p)], k);
-  }
+  for (int p = 0; p < ws.w_size; ++p) { ws.t1(p) = dual_dot(ws, ws.w_id[static_cast<std::size_t>(p)], k); }
 }
 
 /// Primal point of the current multipliers: Rx = -M_W' lam - u, x = R^{-1} Rx, Ax = M Rx.
@@ -100,9 +98,7 @@ void compute_primal(Workspace<NMax, MMax>& ws) {
     const double* row = dual_row(ws, ws.w_id[static_cast<std::size_t>(p)], st);
     ws.v.segment(st, n - st) -= ws.lam(p) * ConstSeg(row + st, n - st);
   }
-  for (int j = 0; j < n; ++j) {
-    ws.x(j) = ws.Linv.col(j).segment(j, n - j).dot(ws.v.segment(j, n - j));
-  }
+  for (int j = 0; j < n; ++j) { ws.x(j) = ws.Linv.col(j).segment(j, n - j).dot(ws.v.segment(j, n - j)); }
   // Ax = M (R x) on the stored M' (column i of M' is row i of M: M is M' read row-major).
   gemv_row_major(ws.m, n, ws.rows.Mt.data(), NMax, ws.v.data(), ws.Ax.data());
 }
@@ -118,9 +114,7 @@ void refinement_residual(Workspace<NMax, MMax>& ws) {
     const double* row = dual_row(ws, ws.w_id[static_cast<std::size_t>(p)], st);
     ws.v.segment(st, n - st) -= ws.lam_star(p) * ConstSeg(row + st, n - st);
   }
-  for (int p = 0; p < sz; ++p) {
-    ws.t1(p) = dual_dot_vec(ws, ws.w_id[static_cast<std::size_t>(p)], ws.v) - ws.dW(p);
-  }
+  for (int p = 0; p < sz; ++p) { ws.t1(p) = dual_dot_vec(ws, ws.w_id[static_cast<std::size_t>(p)], ws.v) - ws.dW(p); }
 }
 
 /// Workspace whose general rows are the structured rows of a condensed double integrator.
@@ -136,24 +130,20 @@ template <int NMax, int MMax, class Rows>
 void linv_times(const Workspace<NMax, MMax, Rows>& ws, int n, const Vec<NMax>& g, Vec<NMax>& z) {
   z.head(n).setZero();
   for (int j = 0; j < n; ++j) {
-    if (g(j) != 0.0) {
-      z.segment(j, n - j) += g(j) * ws.Linv.col(j).segment(j, n - j);
-    }
+    if (g(j) != 0.0) { z.segment(j, n - j) += g(j) * ws.Linv.col(j).segment(j, n - j); }
   }
 }
 
 /// x = L^{-T} v = R^{-1} v on the first n entries.
 template <int NMax, int MMax, class Rows>
 void linv_t_times(const Workspace<NMax, MMax, Rows>& ws, int n, const Vec<NMax>& v, Vec<NMax>& x) {
-  for (int j = 0; j < n; ++j) {
-    x(j) = ws.Linv.col(j).segment(j, n - j).dot(v.segment(j, n - j));
-  }
+  for (int j = 0; j < n; ++j) { x(j) = ws.Linv.col(j).segment(j, n - j).dot(v.segment(j, n - j)); }
 }
 
 /// A_id y of constraint id (a bound: y_id), given the prefix sums p, q of y.
 template <int NMax, int MMax>
-double primal_row_value(const IntegratorWorkspace<NMax, MMax>& ws, int id, const Vec<NMax>& y,
-                        const Vec<NMax>& p, const Vec<NMax>& q) {
+double primal_row_value(const IntegratorWorkspace<NMax, MMax>& ws, int id, const Vec<NMax>& y, const Vec<NMax>& p,
+                        const Vec<NMax>& q) {
   return id < ws.n ? y(id) : integrator_row_value(ws.rows, id - ws.n, y, p, q);
 }
 
@@ -218,9 +208,7 @@ void compute_primal(IntegratorWorkspace<NMax, MMax>& ws) {
   ws.v.head(n) = -ws.u.head(n) - r.z.head(n);
   linv_t_times(ws, n, ws.v, ws.x);
   integrator_prefix(r.nf, ws.x, r.p, r.q);
-  for (int i = 0; i < ws.m; ++i) {
-    ws.Ax(i) = integrator_row_value(r, i, ws.x, r.p, r.q);
-  }
+  for (int i = 0; i < ws.m; ++i) { ws.Ax(i) = integrator_row_value(r, i, ws.x, r.p, r.q); }
 }
 
 /// Residual of the refinement (integrator rows): v = -L^{-1} A_W' lam*, t1 = A_W R^{-1} v - d_W.
@@ -653,8 +641,8 @@ enum class AddOutcome : std::uint8_t {
 /// decides between infeasible and skipped. Every change or skip counts in `it`, capped at
 /// s.max_iterations; at most max_iterations + 1 tries.
 template <int NMax, int MMax, class Rows>
-AddOutcome add_most_violated(Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, const Settings& s, int k,
-                             int sk, int& it) {
+AddOutcome add_most_violated(Workspace<NMax, MMax, Rows>& ws, const SolveData<NMax, MMax>& prob, const Settings& s,
+                             int k, int sk, int& it) {
   const int cap = s.max_iterations;
   double lo = 0.0;
   double up = 0.0;
@@ -811,9 +799,7 @@ Status setup_rows(Workspace<NMax, MMax>& ws, int n, int m, const Source& src) {
     mt.col(i).head(n).setZero();
     for (int j = 0; j < n; ++j) {
       const double a = src.a(i, j);
-      if (a != 0.0) {
-        mt.col(i).segment(j, n - j) += a * ws.Linv.col(j).segment(j, n - j);
-      }
+      if (a != 0.0) { mt.col(i).segment(j, n - j) += a * ws.Linv.col(j).segment(j, n - j); }
     }
     const double nr = mt.col(i).head(n).squaredNorm();
     if (!finite(nr)) {
@@ -872,9 +858,7 @@ Status qp_setup_from(Workspace<NMax, MMax, Rows>& ws, int n, int m, const Source
       }
     }
   }
-  if (!detail::rows_input_valid(ws, n, m, src)) {
-    return Status::kInvalidInput;
-  }
+  if (!detail::rows_input_valid(ws, n, m, src)) { return Status::kInvalidInput; }
   if (!cholesky_lower(ws.factor.L, n, s.cholesky_tol)) {
     return Status::kNotConvex;
   }
@@ -889,9 +873,7 @@ Status qp_setup_from(Workspace<NMax, MMax, Rows>& ws, int n, int m, const Source
     ws.bound_inv_norm(j) = 1.0 / ws.bound_norm(j);
   }
   const Status rows_status = detail::setup_rows(ws, n, m, src);
-  if (rows_status != Status::kOptimal) {
-    return rows_status;
-  }
+  if (rows_status != Status::kOptimal) { return rows_status; }
   ws.n = n;
   ws.m = m;
   ws.ready = true;

@@ -20,20 +20,20 @@ inline constexpr int kMaxRowBlocks = 4;
 
 /// One block of `count` consecutive QP rows j = 0..count-1 of the form above.
 struct RowBlock {
-  int count = 0;        ///< rows in the block
-  int end_offset = 0;   ///< last integrator column of row j is t = j + end_offset (none if t < 0)
-  double lin = 0.0;     ///< coefficient growth per step of lag t - c
-  double cst = 0.0;     ///< coefficient at lag 0
-  double diag = 0.0;    ///< added at column c == j
-  double extra = 0.0;   ///< coefficient in the extra column
+  int count = 0;       ///< rows in the block
+  int end_offset = 0;  ///< last integrator column of row j is t = j + end_offset (none if t < 0)
+  double lin = 0.0;    ///< coefficient growth per step of lag t - c
+  double cst = 0.0;    ///< coefficient at lag 0
+  double diag = 0.0;   ///< added at column c == j
+  double extra = 0.0;  ///< coefficient in the extra column
 };
 
 /// The general rows as blocks (first block first) and the scratch of their products.
 template <int NMax>
 struct IntegratorRows {
-  int nf = 0;          ///< integrator variables (columns 0..nf-1)
-  int extra_col = -1;  ///< the extra column (>= nf), -1 if none
-  int block_count = 0;  ///< blocks in use
+  int nf = 0;                                   ///< integrator variables (columns 0..nf-1)
+  int extra_col = -1;                           ///< the extra column (>= nf), -1 if none
+  int block_count = 0;                          ///< blocks in use
   std::array<RowBlock, kMaxRowBlocks> block{};  ///< the blocks, rows numbered consecutively
   // --- scratch of the solver's products (integrator_ops in dense_qp_impl.hpp) ---
   Eigen::Matrix<double, NMax, 1> y;       ///< primal vector of a product A y
@@ -66,14 +66,12 @@ bool integrator_rows_configure(IntegratorRows<NMax>& rows, int nf, int extra_col
   rows.extra_col = -1;
   rows.block_count = 0;
   const int n = nf + (extra_col >= 0 ? 1 : 0);
-  if (nf < 1 || n > NMax || (extra_col >= 0 && extra_col != nf) || block_count < 0 ||
-      block_count > kMaxRowBlocks) {
+  if (nf < 1 || n > NMax || (extra_col >= 0 && extra_col != nf) || block_count < 0 || block_count > kMaxRowBlocks) {
     return false;
   }
   for (int b = 0; b < block_count; ++b) {
     const RowBlock& k = blocks[b];
-    const bool finite = std::isfinite(k.lin) && std::isfinite(k.cst) && std::isfinite(k.diag) &&
-                        std::isfinite(k.extra);
+    const bool finite = std::isfinite(k.lin) && std::isfinite(k.cst) && std::isfinite(k.diag) && std::isfinite(k.extra);
     if (!finite || k.count < 0 || k.count > nf || k.count - 1 + k.end_offset > nf - 1 ||
         (extra_col < 0 && k.extra != 0.0)) {
       return false;
@@ -131,9 +129,7 @@ void integrator_row_dense(const IntegratorRows<NMax>& rows, int i, Eigen::Matrix
   int j = 0;
   const RowBlock& k = integrator_block_of(rows, i, j);
   const int t = j + k.end_offset;
-  for (int c = 0; c < rows.nf; ++c) {
-    out(c) = (c <= t) ? k.lin * static_cast<double>(t - c) + k.cst : 0.0;
-  }
+  for (int c = 0; c < rows.nf; ++c) { out(c) = (c <= t) ? k.lin * static_cast<double>(t - c) + k.cst : 0.0; }
   out(j) += k.diag;
   if (rows.extra_col >= 0) { out(rows.extra_col) = k.extra; }
 }
@@ -163,9 +159,9 @@ void integrator_adjoint_add(IntegratorRows<NMax>& rows, int i, double w) {
 /// Finish the adjoint product into g: g_c += sum_{t>=c} (lin_at_t (t - c) + cst_at_t).
 template <int NMax>
 void integrator_adjoint_end(IntegratorRows<NMax>& rows) {
-  double lin_sum = 0.0;   // sum_{t>c} lin_at_t
-  double lag_sum = 0.0;   // sum_{t>c} lin_at_t (t - c)
-  double cst_sum = 0.0;   // sum_{t>=c} cst_at_t
+  double lin_sum = 0.0;  // sum_{t>c} lin_at_t
+  double lag_sum = 0.0;  // sum_{t>c} lin_at_t (t - c)
+  double cst_sum = 0.0;  // sum_{t>=c} cst_at_t
   for (int c = rows.nf - 1; c >= 0; --c) {
     lag_sum += lin_sum;  // every later end moves one step further from c
     lin_sum += rows.lin_at(c);
