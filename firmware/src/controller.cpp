@@ -6,6 +6,7 @@
 #include <iterator>
 
 #include "ecodrive/cutin_prediction.hpp"
+#include "ecodrive/game/mirror.hpp"
 #include "ecodrive/ovm.hpp"
 #include "ecodrive/profile.hpp"
 #include "ecodrive/safety_envelope.hpp"
@@ -44,10 +45,14 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
   const ModelParams& p = c.config.params;
   CutinTracker& tr = c.cutin;
   const TrackedObject& obj = in.objects[cand];
-  if (static_cast<int>(obj.id) != tr.id) {
+  // The side it comes from (game/mirror.hpp): the game runs in the left-side frame, a cut-in from
+  // the right on the mirrored scene. A candidate that changed sides is a new candidate.
+  const game::Side side = game::side_of(p.game, obj.x.l);
+  if (static_cast<int>(obj.id) != tr.id || side != tr.side) {
     // A new candidate: fresh belief, no history, no game solution (field by field: a temporary
     // CutinTracker would cost its 2.5 kB on the stack).
     tr.id = static_cast<int>(obj.id);
+    tr.side = side;
     tr.previous = VehicleState{};
     tr.have_previous = false;
     tr.game = game::GameSolution{};
@@ -64,8 +69,8 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
   if (tr.have_previous && tr.game.status == game::GameStatus::kOk) {
     VehicleState predicted[kHypotheses];
     for (const game::Role r : kRoles) {
-      predicted[game::role_index(r)] = game::step_with_action(
-          p.game, p.geometry, game::cutin_action(tr.game, r, 0), tr.previous, p.mpc.dt_s);
+      predicted[game::role_index(r)] = game::step_with_action_sided(
+          p.game, p.geometry, game::cutin_action(tr.game, r, 0), tr.previous, p.mpc.dt_s, tr.side);
     }
     predicted[kStaysIndex] = stays_prediction(tr.previous, p.mpc.dt_s);
     static_cast<void>(belief_update(tr.belief, p.estimator, obj.x, predicted));
@@ -89,7 +94,7 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
     if (ahead_of_cutin >= 0 && ahead_of_cutin != ahead_of_ego) {
       scene.traffic[scene.n_traffic++] = in.objects[ahead_of_cutin].x;
     }
-    static_cast<void>(game::solve_game(p.game, p.geometry, scene, c.game_ws, tr.game));
+    static_cast<void>(game::solve_game_sided(p.game, p.geometry, scene, tr.side, c.game_ws, tr.game));
     tr.game_time_s = in.t_s;
     ECODRIVE_PROFILE_END(kGame);
   }
@@ -100,7 +105,12 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
   for (const game::Role r : kRoles) {
     const int i = game::role_index(r);
     if (tr.game.status == game::GameStatus::kOk) {
-      predict_role_trajectory(p, tr.game, r, obj.x, in.t_s - tr.game_time_s, tr.trajectory[i]);
+      // In the game's frame, then mirrored back (the identity on the left).
+      predict_role_trajectory(p, tr.game, r, game::mirror_state(p.game, tr.side, obj.x), in.t_s - tr.game_time_s,
+                              tr.trajectory[i]);
+      if (tr.side != game::Side::kLeft) {
+        for (VehicleState& x : tr.trajectory[i]) { x = game::mirror_state(p.game, tr.side, x); }
+      }
       tr.k_cross[i] = crossing_step(p.geometry, tr.trajectory[i], in.ego.l);
     } else {
       tr.k_cross[i] = -1;

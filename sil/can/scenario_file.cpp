@@ -494,10 +494,13 @@ Failure parse(const std::string& text, ScenarioFile& out) {
     }
     for (const VehicleLine& vl : vehicles) {
       if (vl.agent_role < 0) { continue; }
+      // The agent starts on an adjacent lane centre: left, or right (the mirrored game).
       const double left = params.game.l_target_m + params.geometry.lane_width_m;
-      if (vl.v.x.l != left) {
+      const double right = params.game.l_target_m - params.geometry.lane_width_m;
+      if (vl.v.x.l != left && vl.v.x.l != right) {
         return fail_at(ScenarioError::kBadValue, vl.line,
-                       "the cut-in agent's game models a cut-in from the left lane: its l must be " + std::to_string(left));
+                       "the cut-in agent starts on an adjacent lane centre: its l must be " + std::to_string(left) +
+                           " (left) or " + std::to_string(right) + " (right)");
       }
       sc.with_cutin = true;
       sc.cutin = vl.v;

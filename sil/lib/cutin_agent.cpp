@@ -37,6 +37,7 @@ double follow_accel(const CutinAgent& a, const game::GameScene& w) {
 void agent_reset(CutinAgent& a, const AgentConfig& cfg, const VehicleState& x0) {
   a.cfg = cfg;
   a.x = x0;
+  a.side = game::side_of(cfg.game, x0.l);
   a.phase = AgentPhase::kGame;
   a.held_action = game::Action::kMaintain;
   a.last_solution = game::GameSolution{};
@@ -55,12 +56,12 @@ VehicleState agent_step(CutinAgent& a, const game::GameScene& world_now, double 
     if (a.step % game::replan_steps(gp, dt) == 0) {
       game::GameScene scene = world_now;
       scene.cutin = a.x;
-      if (game::solve_game(gp, g, scene, *a.ws, a.last_solution) == game::GameStatus::kOk) {
+      if (game::solve_game_sided(gp, g, scene, a.side, *a.ws, a.last_solution) == game::GameStatus::kOk) {
         a.held_action = game::cutin_action(a.last_solution, a.cfg.role, 0);
       }  // on an error the previous action stays held (last_solution.status says why)
       ++a.solves;
     }
-    u = game::action_input(gp, g, a.held_action, a.x, dt);
+    u = game::action_input_sided(gp, g, a.held_action, a.x, dt, a.side);
   } else {
     const double v_lat = 0.5 * g.lane_width_m;
     u.v_l = clamp((gp.l_target_m - a.x.l) / dt, -v_lat, v_lat);

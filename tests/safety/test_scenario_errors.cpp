@@ -97,7 +97,7 @@ TEST(ScenarioFileErrors, BadValue) {
   expect_error("controller = pid\n", ScenarioError::kBadValue, 1);
   expect_error("base = cutin\nrole = sideways\n", ScenarioError::kBadValue, 2);
   expect_error(kCustom + "vehicle = id:1 s:30 v:16 l:4 role:boss\n", ScenarioError::kBadValue, 3);
-  expect_error(kCustom + "vehicle = id:1 s:30 v:16 l:-4 role:leader\n", ScenarioError::kBadValue, 3);
+  expect_error(kCustom + "vehicle = id:1 s:30 v:16 l:-3 role:leader\n", ScenarioError::kBadValue, 3);
 }
 
 TEST(ScenarioFileErrors, MissingField) {

@@ -12,11 +12,12 @@ style of tools/safety/gen_safety_scenarios.py:
              role stays: scripted at constant speed in its lane (it never changes lanes)
   vehicle 3  ahead of the candidate in its lane, bumper gap h1, speed v1 - dv3
 
-Ranges are uniform over [lo, hi]; `--range NAME=LO,HI` changes one. Sides: only left until the
-agent's game is mirrored (issue 9 item 3); --sides accepts left and right once it is.
+Ranges are uniform over [lo, hi]; `--range NAME=LO,HI` changes one. Sides: left (l = +4) and
+right (l = -4), equally likely by default (the agent plays the mirrored game from the right,
+firmware/include/ecodrive/game/mirror.hpp); `--sides left` restricts them.
 
 usage: gen_random_scenarios.py --out DIR [--count N] [--seed S] [--roles leader,follower,stays]
-                               [--sides left] [--steps K] [--range NAME=LO,HI ...]
+                               [--sides left,right] [--steps K] [--range NAME=LO,HI ...]
 """
 import argparse
 import os
@@ -133,7 +134,7 @@ def main(argv):
     ap.add_argument("--count", type=int, default=500, help="number of scenarios (default 500)")
     ap.add_argument("--seed", type=int, default=1, help="generator seed (default 1)")
     ap.add_argument("--roles", default=",".join(ROLES), help="roles to draw from (default all three)")
-    ap.add_argument("--sides", default="left", help="sides to draw from (default left; right: issue 9 item 3)")
+    ap.add_argument("--sides", default=",".join(SIDES), help="sides to draw from (default both)")
     ap.add_argument("--steps", type=int, default=150, help="run length in 0.1 s steps (default 150)")
     ap.add_argument("--range", action="append", default=[], metavar="NAME=LO,HI", help="change one range")
     ap.add_argument("--list-ranges", action="store_true", help="print the ranges and exit")

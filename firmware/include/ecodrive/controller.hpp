@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "ecodrive/game/game.hpp"
+#include "ecodrive/game/mirror.hpp"
 #include "ecodrive/mpc.hpp"
 #include "ecodrive/object_motion.hpp"
 #include "ecodrive/params.hpp"
@@ -76,6 +77,7 @@ struct ControllerOutput {
 /// What the controller tracks about the potential cut-in vehicle between steps.
 struct CutinTracker {
   int id = -1;                       ///< tracked id of the candidate, -1 if none
+  game::Side side = game::Side::kLeft;  ///< the lane it comes from (the game is mirrored for kRight)
   VehicleState previous{};           ///< its state at the previous step
   bool have_previous = false;        ///< previous is from the step before this one
   RoleBelief belief{};               ///< P(sigma | xi(t)) (eqn role_prop_update)

@@ -2,7 +2,8 @@
 // SIL cut-in vehicle (vehicle 1) as in section "Simulation Setup": it re-solves the
 // leader-follower game at 2 Hz and holds the first action of its own role's strategy in
 // between; once |l - l_target| < delta_l it finishes steering to l_target at W_lane/2 and
-// follows its new predecessor with the OVM. Process noise w ~ N(0, W) is added to its state
+// follows its new predecessor with the OVM. From the right lane it plays the mirrored game
+// (game/mirror.hpp). Process noise w ~ N(0, W) is added to its state
 // every step (eqn cut_in_veh_motion_uncertainty) from a seeded std::mt19937_64.
 // Host code: it reuses the firmware game but owns its own workspace (shares nothing with the
 // ego's controller, which solves the same game itself).
@@ -12,6 +13,7 @@
 #include <random>
 
 #include "ecodrive/game/game.hpp"
+#include "ecodrive/game/mirror.hpp"
 #include "ecodrive/params.hpp"
 #include "ecodrive/vehicle.hpp"
 
@@ -38,6 +40,7 @@ enum class AgentPhase : std::uint8_t {
 struct CutinAgent {
   AgentConfig cfg{};
   VehicleState x{};                         ///< true state of vehicle 1
+  game::Side side = game::Side::kLeft;      ///< lane it starts in (the game is mirrored for kRight)
   AgentPhase phase = AgentPhase::kGame;     ///< current phase
   game::Action held_action = game::Action::kMaintain;  ///< action held since the last solve
   game::GameSolution last_solution{};       ///< the last game solve
