@@ -167,9 +167,10 @@ double as_applied(const ModelParams& p, double v, double a_d) {
   return saturate(p.powertrain.saturation, rho + a_d, v) - rho;
 }
 
-// The final check of every step (safety_envelope.hpp): the command may not be weaker than the
-// braking the situation requires. Records the command in the delay histories.
-double finish_step(Controller& c, const ControllerInput& in, int pred, double a_d, ControllerOutput& out) {
+// The envelope check of this step's state (safety_envelope.hpp) into out.envelope: it depends on
+// the state, the delay line and the watched objects only, not on the command, so it runs before
+// the MPC (whose graded response needs it, docs/mpc.md) and finish_step applies it.
+void check_envelope(Controller& c, const ControllerInput& in, int pred, ControllerOutput& out) {
   const ModelParams& p = c.config.params;
   ECODRIVE_PROFILE_BEGIN(kEnvelope);
   TrackedObject watched[1 + kMaxIntruders]{};
@@ -194,10 +195,21 @@ double finish_step(Controller& c, const ControllerInput& in, int pred, double a_
   for (int i = 0; i < q; ++i) { history[i] = c.powertrain_accel.pending(static_cast<std::size_t>(i)); }
   ego.past_accel = history;
   ego.q = q;
-  out.controller_accel = a_d;
   out.envelope = envelope_check(p, ego, watched, watched_motion, n, c.envelope_ws);
-  const double a_safe = envelope_command(out.envelope, a_d);
+  // Graded response (docs/mpc.md) for a gap deficit only: the envelope holds and no watched vehicle
+  // is seen braking (a braking lead keeps the full margin and the hardest braking it asks for).
+  const bool braking = std::any_of(std::begin(watched_motion), std::begin(watched_motion) + n,
+                                   [](const ObjectMotion& m) { return m.accel < 0.0; });
+  out.graded = !out.envelope.violated && !braking;
   ECODRIVE_PROFILE_END(kEnvelope);
+}
+
+// The final check of every step: the command may not be weaker than the braking the situation
+// requires (out.envelope from check_envelope). Records the command in the delay histories.
+double finish_step(Controller& c, const ControllerInput& in, double a_d, ControllerOutput& out) {
+  const ModelParams& p = c.config.params;
+  out.controller_accel = a_d;
+  const double a_safe = envelope_command(out.envelope, a_d);
   if (a_safe < a_d) {
     out.mode = ControlMode::kSafetyOverride;
     ++c.safety_overrides;
@@ -244,6 +256,7 @@ bool solve_with_cutin(Controller& c, const ControllerInput& in, ControllerOutput
   const PredecessorPrediction nocutin = t.prediction[0];
   t = MpcTargets{};
   t.count = 2;
+  t.graded = out.graded;
   const bool both = sigma == 3U;
   bool stays_placed = false;
   for (const game::Role r : kRoles) {
@@ -353,7 +366,8 @@ void controller_fallback_step(Controller& c, const ControllerInput& in, bool ego
   const int pred = find_predecessor(p.geometry, in.ego, in.objects, in.n_objects);
   out.predecessor_id = (pred >= 0) ? static_cast<int>(in.objects[pred].id) : -1;
   select_intruders(c, in, pred, c.intruders);
-  out.accel_command = finish_step(c, in, pred, a_fallback, out);
+  check_envelope(c, in, pred, out);
+  out.accel_command = finish_step(c, in, a_fallback, out);
   out.powertrain_command = compensated_command(p.powertrain.resistance, in.ego.v, out.accel_command);
   ++c.step;
 }
@@ -370,6 +384,7 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
   const int pred = find_predecessor(p.geometry, in.ego, in.objects, in.n_objects);
   out.predecessor_id = (pred >= 0) ? static_cast<int>(in.objects[pred].id) : -1;
   select_intruders(c, in, pred, c.intruders);
+  check_envelope(c, in, pred, out);
 
   double a_d = 0.0;
   if (!c.ready) {
@@ -392,6 +407,7 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
     targets.count = 1;
     targets.probability[0] = 1.0;
     targets.enforce_safety[0] = true;
+    targets.graded = out.graded;  // graded response below the margin (docs/mpc.md)
     if (pred >= 0) {
       predict_braking(targets.prediction[0], in.objects[pred].x.s, in.objects[pred].x.v, c.motion_now[pred].accel,
                       p.mpc.dt_s);
@@ -437,7 +453,7 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
 
   // The safety envelope's final check, then Algorithm line 12: apply with compensation (eqn
   // ucomp_ftil); the delay histories remember the command as the powertrain applies it.
-  a_d = finish_step(c, in, pred, a_d, out);
+  a_d = finish_step(c, in, a_d, out);
   out.accel_command = a_d;
   out.powertrain_command = compensated_command(p.powertrain.resistance, in.ego.v, a_d);
   ++c.step;

@@ -16,6 +16,19 @@ struct KnownTrajectory {
   double s[kMpcHorizon + 1];
 };
 
+// Graded response (docs/mpc.md): how much a constant comfortable braking a_c from the first free
+// step on (until standstill) lowers s(k) + tau_min v(k) below the known trajectory after n free
+// steps, from the known speed v_q at the first free step.
+double comfort_restore(const MpcParams& P, double v_q, int n) {
+  const double a_c = P.comfort_decel;
+  const double t = P.dt_s * static_cast<double>(n);
+  const double v0 = (v_q > 0.0) ? v_q : 0.0;
+  const double t_stop = v0 / a_c;
+  const double ds = (t <= t_stop) ? 0.5 * a_c * t * t : v0 * (t - t_stop) + 0.5 * a_c * t_stop * t_stop;
+  const double dv = (t <= t_stop) ? a_c * t : v0;
+  return ds + P.tau_min_s * dv;
+}
+
 void known_trajectory(const MpcController& mpc, const MpcEgo& ego, KnownTrajectory& kt) {
   const double dt = mpc.params.dt_s;
   const int q = mpc.layout.q;
@@ -97,7 +110,8 @@ bool mpc_configure(MpcController& mpc, const MpcParams& params, const Saturation
   mpc.plan_age = -1;
   if (q < 0 || q >= kMpcHorizon || !(params.dt_s > 0.0) || !(params.q_a > 0.0) || !(params.q_g >= 0.0) ||
       !(params.slack_quadratic > 0.0) || !std::isfinite(params.slack_quadratic) || !(params.slack_linear >= 0.0) ||
-      !std::isfinite(params.slack_linear) || params.max_qp_iterations < 1) {
+      !std::isfinite(params.slack_linear) || params.max_qp_iterations < 1 || !(params.comfort_decel > 0.0) ||
+      !std::isfinite(params.comfort_decel) || !(params.graded_keep_m >= 0.0) || !(params.graded_keep_m <= params.d_min_m)) {
     return false;
   }
   mpc.params = params;
@@ -251,6 +265,7 @@ void mpc_solve(MpcController& mpc, const MpcEgo& ego, const MpcTargets& targets,
   }
   p.f(L.slack) = P.slack_linear;  // as set by soften_rows
 
+  int last_relaxed = -1;  // graded response: the last safety row relaxed to the comfortable braking
   for (int j = 0; j < L.n_free; ++j) {
     const int k = L.q + j + 1;
     // Speed limits 0 <= v(k) <= v_max (eqn saturation_v).
@@ -269,7 +284,34 @@ void mpc_solve(MpcController& mpc, const MpcEgo& ego, const MpcTargets& targets,
         if (b < bound) { bound = b; }
       }
     }
-    p.bu(L.safety_row + j) = (bound < kInf) ? bound - (kt.s[k] + P.tau_min_s * kt.v[k]) : kInf;
+    double rhs = (bound < kInf) ? bound - (kt.s[k] + P.tau_min_s * kt.v[k]) : kInf;
+    // Graded response below the margin (docs/mpc.md): while the envelope holds, a row that a
+    // comfortable braking cannot meet is relaxed to what that braking restores, by at most the
+    // whole margin above a bumper gap of graded_keep_m at the known speed
+    // (d_min - graded_keep_m + d_margin(k) + tau_min v_known(k)); the envelope is the hard line.
+    if (targets.graded && rhs < kInf) {
+      const double comfort = -comfort_restore(P, kt.v[L.q], j + 1);
+      const double most = rhs + (P.d_min_m - P.graded_keep_m) + P.margin_rate * dt * static_cast<double>(k) +
+                          P.tau_min_s * kt.v[k];
+      if (rhs < comfort) {
+        rhs = (comfort < most) ? comfort : most;
+        last_relaxed = j;
+      }
+    }
+    p.bu(L.safety_row + j) = rhs;
+  }
+  // ... and the deficit is closed by exactly that braking from now on: every safety row up to the
+  // last relaxed one asks for at least the comfortable braking's restoration, and the accelerations
+  // up to it are bounded below by -comfort_decel (else the least-effort plan front-loads a harder
+  // braking to meet the later rows). The rows stay soft: what the comfortable braking cannot
+  // restore within the relaxation is left to the envelope, the hard line.
+  const double comfort_floor = (-P.comfort_decel > mpc.saturation.u_min) ? -P.comfort_decel : mpc.saturation.u_min;
+  for (int j = 0; j < L.n_free; ++j) {
+    if (j <= last_relaxed) {
+      const double comfort = -comfort_restore(P, kt.v[L.q], j + 1);
+      if (p.bu(L.safety_row + j) > comfort) { p.bu(L.safety_row + j) = comfort; }
+    }
+    p.lb(j) = (j <= last_relaxed) ? comfort_floor : mpc.saturation.u_min;
   }
 
   out.qp = qp::qp_solve(mpc.ws, p, mpc.settings);

@@ -1,3 +1,4 @@
 ecodrive_add_gtest(test_safety_envelope SOURCES test_safety_envelope.cpp LIBS ecodrive_firmware)
 ecodrive_add_gtest(test_object_motion SOURCES test_object_motion.cpp LIBS ecodrive_firmware)
 ecodrive_add_gtest(test_safety_controller SOURCES test_safety_controller.cpp LIBS ecodrive_sil)
+ecodrive_add_gtest(test_graded_response SOURCES test_graded_response.cpp LIBS ecodrive_sil)

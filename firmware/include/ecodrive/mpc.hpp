@@ -58,6 +58,7 @@ struct MpcTargets {
   double probability[kMaxPredictions] = {};   ///< weights of the expected cost (sum to 1)
   bool enforce_safety[kMaxPredictions] = {};  ///< safety rows kept for this prediction
   int count = 0;                              ///< predictions in use
+  bool graded = false;  ///< the safety envelope holds: margin deficits are closed by comfortable braking (docs/mpc.md)
 };
 
 /// Constant-speed prediction of the current predecessor (eqn prediction_no_cut_in).
