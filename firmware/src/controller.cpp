@@ -60,8 +60,13 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
     tr.k_cross[0] = -1;
     tr.k_cross[1] = -1;
     tr.game_pending = false;
+    tr.still_since_s = in.t_s;
     static_cast<void>(belief_reset(tr.belief, p.estimator));
   }
+  // Lane keeping (docs/cutin.md, "Cut-ins that never begin"): since when it has stayed within
+  // lane_keep_tol_m of its own lane's centre.
+  const double own_centre = game::mirror_state(p.game, side, VehicleState{0.0, 0.0, p.game.l_target_m + p.geometry.lane_width_m}).l;
+  if (!(std::fabs(obj.x.l - own_centre) < p.game.lane_keep_tol_m)) { tr.still_since_s = in.t_s; }
 
   // Line 4: Bayes update with the residual of last step's prediction per role (eqn
   // prediction_residue): each role's held action (first action of the latest game solve).
@@ -229,10 +234,13 @@ bool solve_with_cutin(Controller& c, const ControllerInput& in, ControllerOutput
   double prob[2];
   std::uint8_t sigma = 0U;
   double p_sigma = 0.0;  // P(a role in Sigma): the weight of the cut-in ahead
+  // A candidate that has kept its lane for longer than max_still_s is not predicted to cut in
+  // until it leaves its lane (a game that keeps putting the cut-in off, docs/cutin.md).
+  const bool put_off = (in.t_s - tr.still_since_s) > p.cutin.max_still_s;
   for (const game::Role r : kRoles) {
     const int i = game::role_index(r);
     prob[i] = probability(tr.belief, r);
-    if (cuts_in_front(tr.trajectory[i], nc.s, tr.k_cross[i], p.mpc.delta_s_m)) {
+    if (!put_off && cuts_in_front(tr.trajectory[i], nc.s, tr.k_cross[i], p.mpc.delta_s_m)) {
       sigma = static_cast<std::uint8_t>(sigma | (1U << static_cast<unsigned>(i)));
       p_sigma += prob[i];
     }

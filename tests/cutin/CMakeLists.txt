@@ -1,2 +1,3 @@
 ecodrive_add_gtest(test_cutin_prediction SOURCES test_cutin_prediction.cpp LIBS ecodrive_firmware)
 ecodrive_add_gtest(test_cutin_table SOURCES test_cutin_table.cpp LIBS ecodrive_sil)
+ecodrive_add_gtest(test_put_off_cutin SOURCES test_put_off_cutin.cpp LIBS ecodrive_sil)

@@ -87,6 +87,7 @@ struct CutinTracker {
   VehicleState trajectory[2][kMpcHorizon + 1]{};  ///< predicted cut-in states per role
   int k_cross[2] = {-1, -1};         ///< crossing step per role (eqn crossing_step)
   bool game_pending = false;         ///< a game solve is due but was deferred by the step budget
+  double still_since_s = 0.0;        ///< since when it has kept to its own lane's centre (docs/cutin.md)
 };
 
 /// The controller's state across steps: configuration, MPC workspace, delay history.
