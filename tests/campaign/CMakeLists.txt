@@ -12,8 +12,9 @@ if(TARGET campaign_run)
                    --count 12 --seed 7 -j 2 --check)
   set_tests_properties(campaign_properties PROPERTIES ENVIRONMENT "ECODRIVE_CAMPAIGN_RUN=$<TARGET_FILE:campaign_run>")
   set_tests_properties(campaign_runs campaign_properties PROPERTIES LABELS campaign TIMEOUT 180)
-  # Issue 9 is open: the properties do not hold yet (saving interval not above 0, 14 % of the runs
-  # worse than eco by > 2 %; the graded response and both sides are missing). Disabled, so ctest
+  # Issue 9 is open: the properties do not hold yet (500-run campaign: saving 1.15 % [0.78, 1.54]
+  # holds, but 6.8 % of the runs are worse than eco by > 2 % and 110 runs collide, most struck by
+  # the game-driven agent: docs/campaigns.md "Ablation"). Disabled, so ctest
   # lists it as "Not Run (Disabled)" instead of hiding it; enable when they hold:
   #   ctest -R campaign_properties (after removing this property) or tools/run_campaign.sh --check.
   set_tests_properties(campaign_properties PROPERTIES DISABLED TRUE)
