@@ -65,7 +65,8 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
   }
   // Lane keeping (docs/cutin.md, "Cut-ins that never begin"): since when it has stayed within
   // lane_keep_tol_m of its own lane's centre.
-  const double own_centre = game::mirror_state(p.game, side, VehicleState{0.0, 0.0, p.game.l_target_m + p.geometry.lane_width_m}).l;
+  const double own_centre =
+      game::mirror_state(p.game, side, VehicleState{0.0, 0.0, p.game.l_target_m + p.geometry.lane_width_m}).l;
   if (!(std::fabs(obj.x.l - own_centre) < p.game.lane_keep_tol_m)) { tr.still_since_s = in.t_s; }
 
   // Line 4: Bayes update with the residual of last step's prediction per role (eqn

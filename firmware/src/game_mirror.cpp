@@ -28,14 +28,14 @@ GameStatus solve_game_sided(const GameParams& p, const Geometry& g, const GameSc
   return solve_game(p, g, mirrored, ws, sol);
 }
 
-VehicleState step_with_action_sided(const GameParams& p, const Geometry& g, Action a, const VehicleState& x,
-                                    double dt, Side side) {
+VehicleState step_with_action_sided(const GameParams& p, const Geometry& g, Action a, const VehicleState& x, double dt,
+                                    Side side) {
   if (side == Side::kLeft) { return step_with_action(p, g, a, x, dt); }
   return mirror_state(p, side, step_with_action(p, g, a, mirror_state(p, side, x), dt));
 }
 
-VehicleInput action_input_sided(const GameParams& p, const Geometry& g, Action a, const VehicleState& x,
-                                double dt, Side side) {
+VehicleInput action_input_sided(const GameParams& p, const Geometry& g, Action a, const VehicleState& x, double dt,
+                                Side side) {
   if (side == Side::kLeft) { return action_input(p, g, a, x, dt); }
   VehicleInput u = action_input(p, g, a, mirror_state(p, side, x), dt);
   u.v_l = -u.v_l;

@@ -111,7 +111,8 @@ bool mpc_configure(MpcController& mpc, const MpcParams& params, const Saturation
   if (q < 0 || q >= kMpcHorizon || !(params.dt_s > 0.0) || !(params.q_a > 0.0) || !(params.q_g >= 0.0) ||
       !(params.slack_quadratic > 0.0) || !std::isfinite(params.slack_quadratic) || !(params.slack_linear >= 0.0) ||
       !std::isfinite(params.slack_linear) || params.max_qp_iterations < 1 || !(params.comfort_decel > 0.0) ||
-      !std::isfinite(params.comfort_decel) || !(params.graded_keep_m >= 0.0) || !(params.graded_keep_m <= params.d_min_m)) {
+      !std::isfinite(params.comfort_decel) || !(params.graded_keep_m >= 0.0) ||
+      !(params.graded_keep_m <= params.d_min_m)) {
     return false;
   }
   mpc.params = params;
@@ -291,8 +292,8 @@ void mpc_solve(MpcController& mpc, const MpcEgo& ego, const MpcTargets& targets,
     // (d_min - graded_keep_m + d_margin(k) + tau_min v_known(k)); the envelope is the hard line.
     if (targets.graded && rhs < kInf) {
       const double comfort = -comfort_restore(P, kt.v[L.q], j + 1);
-      const double most = rhs + (P.d_min_m - P.graded_keep_m) + P.margin_rate * dt * static_cast<double>(k) +
-                          P.tau_min_s * kt.v[k];
+      const double most =
+          rhs + (P.d_min_m - P.graded_keep_m) + P.margin_rate * dt * static_cast<double>(k) + P.tau_min_s * kt.v[k];
       if (rhs < comfort) {
         rhs = (comfort < most) ? comfort : most;
         last_relaxed = j;

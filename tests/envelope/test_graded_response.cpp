@@ -15,10 +15,10 @@ namespace ecodrive {
 namespace {
 
 struct Outcome {
-  double min_command = 0.0;   // smallest a_d commanded [m/s^2]
-  double min_gap = 1e9;       // bumper gap while laterally overlapping [m]
-  double min_margin = 1e9;    // smallest gap - (tau_min v + d_min) once the car is in the lane [m]
-  int violated_steps = 0;     // steps the envelope reported a violation
+  double min_command = 0.0;  // smallest a_d commanded [m/s^2]
+  double min_gap = 1e9;      // bumper gap while laterally overlapping [m]
+  double min_margin = 1e9;   // smallest gap - (tau_min v + d_min) once the car is in the lane [m]
+  int violated_steps = 0;    // steps the envelope reported a violation
 };
 
 // Closed loop (sil::EgoPlant, 0.6 s delay): the ego at v0 and one car at (s0 + L_veh ahead,

@@ -73,9 +73,9 @@ TEST(GameMirror, RightSideSceneGivesTheMirrorImageOfTheLeftSideResult) {
     const char* what;
   };
   const Case cases[] = {
-      {30.0, 16.0, 4.0, 20.0, "in front, t = 0"},   {0.0, 16.0, 4.0, 20.0, "from behind"},
-      {15.0, 16.0, 4.0, 20.0, "15 m ahead"},        {0.0, 16.0, 3.0, 16.0, "between lanes alongside"},
-      {20.0, 17.0, 2.0, 20.0, "one step to go"},    {15.0, 16.0, 1.5, 20.0, "1.5 m to go"},
+      {30.0, 16.0, 4.0, 20.0, "in front, t = 0"}, {0.0, 16.0, 4.0, 20.0, "from behind"},
+      {15.0, 16.0, 4.0, 20.0, "15 m ahead"},      {0.0, 16.0, 3.0, 16.0, "between lanes alongside"},
+      {20.0, 17.0, 2.0, 20.0, "one step to go"},  {15.0, 16.0, 1.5, 20.0, "1.5 m to go"},
       {-5.0, 22.0, 3.6, 18.0, "behind, faster"},
   };
   for (const Case& c : cases) {

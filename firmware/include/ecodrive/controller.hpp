@@ -70,7 +70,7 @@ struct ControllerOutput {
   MpcFallback fallback = MpcFallback::kNone;
   double controller_accel = 0.0;    ///< a_d the controller chose before the safety envelope
   EnvelopeResult envelope{};        ///< the safety envelope's check of this step
-  bool graded = false;              ///< envelope holds, nobody watched brakes: MPC margin deficits closed gently (docs/mpc.md)
+  bool graded = false;  ///< envelope holds, nobody watched brakes: MPC margin deficits closed gently (docs/mpc.md)
   bool game_deferred = false;       ///< a due game solve was moved to the next step (step budget)
   bool second_solve_yielded = false;  ///< the cut-in solve was not optimal: the first solve's command kept
 };

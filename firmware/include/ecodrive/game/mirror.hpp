@@ -39,12 +39,12 @@ GameStatus solve_game_sided(const GameParams& p, const Geometry& g, const GameSc
 
 /// step_with_action for a vehicle on `side`: x mirrored into the game's frame, one step of the
 /// game-frame action a, the result mirrored back (eqn prediction_residue on either side).
-VehicleState step_with_action_sided(const GameParams& p, const Geometry& g, Action a, const VehicleState& x,
-                                    double dt, Side side);
+VehicleState step_with_action_sided(const GameParams& p, const Geometry& g, Action a, const VehicleState& x, double dt,
+                                    Side side);
 
 /// action_input for a vehicle on `side`: the input of the game-frame action a at the mirrored
 /// state, its lateral speed mirrored back (the SIL agent's input on either side).
-VehicleInput action_input_sided(const GameParams& p, const Geometry& g, Action a, const VehicleState& x,
-                                double dt, Side side);
+VehicleInput action_input_sided(const GameParams& p, const Geometry& g, Action a, const VehicleState& x, double dt,
+                                Side side);
 
 }  // namespace ecodrive::game
