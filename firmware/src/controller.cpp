@@ -6,6 +6,7 @@
 #include <iterator>
 
 #include "ecodrive/cutin_prediction.hpp"
+#include "ecodrive/game/mirror.hpp"
 #include "ecodrive/ovm.hpp"
 #include "ecodrive/profile.hpp"
 #include "ecodrive/safety_envelope.hpp"
@@ -44,10 +45,14 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
   const ModelParams& p = c.config.params;
   CutinTracker& tr = c.cutin;
   const TrackedObject& obj = in.objects[cand];
-  if (static_cast<int>(obj.id) != tr.id) {
+  // The side it comes from (game/mirror.hpp): the game runs in the left-side frame, a cut-in from
+  // the right on the mirrored scene. A candidate that changed sides is a new candidate.
+  const game::Side side = game::side_of(p.game, obj.x.l);
+  if (static_cast<int>(obj.id) != tr.id || side != tr.side) {
     // A new candidate: fresh belief, no history, no game solution (field by field: a temporary
     // CutinTracker would cost its 2.5 kB on the stack).
     tr.id = static_cast<int>(obj.id);
+    tr.side = side;
     tr.previous = VehicleState{};
     tr.have_previous = false;
     tr.game = game::GameSolution{};
@@ -55,8 +60,14 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
     tr.k_cross[0] = -1;
     tr.k_cross[1] = -1;
     tr.game_pending = false;
+    tr.still_since_s = in.t_s;
     static_cast<void>(belief_reset(tr.belief, p.estimator));
   }
+  // Lane keeping (docs/cutin.md, "Cut-ins that never begin"): since when it has stayed within
+  // lane_keep_tol_m of its own lane's centre.
+  const double own_centre =
+      game::mirror_state(p.game, side, VehicleState{0.0, 0.0, p.game.l_target_m + p.geometry.lane_width_m}).l;
+  if (!(std::fabs(obj.x.l - own_centre) < p.game.lane_keep_tol_m)) { tr.still_since_s = in.t_s; }
 
   // Line 4: Bayes update with the residual of last step's prediction per role (eqn
   // prediction_residue): each role's held action (first action of the latest game solve).
@@ -64,8 +75,8 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
   if (tr.have_previous && tr.game.status == game::GameStatus::kOk) {
     VehicleState predicted[kHypotheses];
     for (const game::Role r : kRoles) {
-      predicted[game::role_index(r)] = game::step_with_action(
-          p.game, p.geometry, game::cutin_action(tr.game, r, 0), tr.previous, p.mpc.dt_s);
+      predicted[game::role_index(r)] = game::step_with_action_sided(
+          p.game, p.geometry, game::cutin_action(tr.game, r, 0), tr.previous, p.mpc.dt_s, tr.side);
     }
     predicted[kStaysIndex] = stays_prediction(tr.previous, p.mpc.dt_s);
     static_cast<void>(belief_update(tr.belief, p.estimator, obj.x, predicted));
@@ -89,7 +100,7 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
     if (ahead_of_cutin >= 0 && ahead_of_cutin != ahead_of_ego) {
       scene.traffic[scene.n_traffic++] = in.objects[ahead_of_cutin].x;
     }
-    static_cast<void>(game::solve_game(p.game, p.geometry, scene, c.game_ws, tr.game));
+    static_cast<void>(game::solve_game_sided(p.game, p.geometry, scene, tr.side, c.game_ws, tr.game));
     tr.game_time_s = in.t_s;
     ECODRIVE_PROFILE_END(kGame);
   }
@@ -100,7 +111,12 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
   for (const game::Role r : kRoles) {
     const int i = game::role_index(r);
     if (tr.game.status == game::GameStatus::kOk) {
-      predict_role_trajectory(p, tr.game, r, obj.x, in.t_s - tr.game_time_s, tr.trajectory[i]);
+      // In the game's frame, then mirrored back (the identity on the left).
+      predict_role_trajectory(p, tr.game, r, game::mirror_state(p.game, tr.side, obj.x), in.t_s - tr.game_time_s,
+                              tr.trajectory[i]);
+      if (tr.side != game::Side::kLeft) {
+        for (VehicleState& x : tr.trajectory[i]) { x = game::mirror_state(p.game, tr.side, x); }
+      }
       tr.k_cross[i] = crossing_step(p.geometry, tr.trajectory[i], in.ego.l);
     } else {
       tr.k_cross[i] = -1;
@@ -157,9 +173,10 @@ double as_applied(const ModelParams& p, double v, double a_d) {
   return saturate(p.powertrain.saturation, rho + a_d, v) - rho;
 }
 
-// The final check of every step (safety_envelope.hpp): the command may not be weaker than the
-// braking the situation requires. Records the command in the delay histories.
-double finish_step(Controller& c, const ControllerInput& in, int pred, double a_d, ControllerOutput& out) {
+// The envelope check of this step's state (safety_envelope.hpp) into out.envelope: it depends on
+// the state, the delay line and the watched objects only, not on the command, so it runs before
+// the MPC (whose graded response needs it, docs/mpc.md) and finish_step applies it.
+void check_envelope(Controller& c, const ControllerInput& in, int pred, ControllerOutput& out) {
   const ModelParams& p = c.config.params;
   ECODRIVE_PROFILE_BEGIN(kEnvelope);
   TrackedObject watched[1 + kMaxIntruders]{};
@@ -184,10 +201,21 @@ double finish_step(Controller& c, const ControllerInput& in, int pred, double a_
   for (int i = 0; i < q; ++i) { history[i] = c.powertrain_accel.pending(static_cast<std::size_t>(i)); }
   ego.past_accel = history;
   ego.q = q;
-  out.controller_accel = a_d;
   out.envelope = envelope_check(p, ego, watched, watched_motion, n, c.envelope_ws);
-  const double a_safe = envelope_command(out.envelope, a_d);
+  // Graded response (docs/mpc.md) for a gap deficit only: the envelope holds and no watched vehicle
+  // is seen braking (a braking lead keeps the full margin and the hardest braking it asks for).
+  const bool braking = std::any_of(std::begin(watched_motion), std::begin(watched_motion) + n,
+                                   [](const ObjectMotion& m) { return m.accel < 0.0; });
+  out.graded = !out.envelope.violated && !braking;
   ECODRIVE_PROFILE_END(kEnvelope);
+}
+
+// The final check of every step: the command may not be weaker than the braking the situation
+// requires (out.envelope from check_envelope). Records the command in the delay histories.
+double finish_step(Controller& c, const ControllerInput& in, double a_d, ControllerOutput& out) {
+  const ModelParams& p = c.config.params;
+  out.controller_accel = a_d;
+  const double a_safe = envelope_command(out.envelope, a_d);
   if (a_safe < a_d) {
     out.mode = ControlMode::kSafetyOverride;
     ++c.safety_overrides;
@@ -207,10 +235,13 @@ bool solve_with_cutin(Controller& c, const ControllerInput& in, ControllerOutput
   double prob[2];
   std::uint8_t sigma = 0U;
   double p_sigma = 0.0;  // P(a role in Sigma): the weight of the cut-in ahead
+  // A candidate that has kept its lane for longer than max_still_s is not predicted to cut in
+  // until it leaves its lane (a game that keeps putting the cut-in off, docs/cutin.md).
+  const bool put_off = (in.t_s - tr.still_since_s) > p.cutin.max_still_s;
   for (const game::Role r : kRoles) {
     const int i = game::role_index(r);
     prob[i] = probability(tr.belief, r);
-    if (cuts_in_front(tr.trajectory[i], nc.s, tr.k_cross[i], p.mpc.delta_s_m)) {
+    if (!put_off && cuts_in_front(tr.trajectory[i], nc.s, tr.k_cross[i], p.mpc.delta_s_m)) {
       sigma = static_cast<std::uint8_t>(sigma | (1U << static_cast<unsigned>(i)));
       p_sigma += prob[i];
     }
@@ -234,6 +265,7 @@ bool solve_with_cutin(Controller& c, const ControllerInput& in, ControllerOutput
   const PredecessorPrediction nocutin = t.prediction[0];
   t = MpcTargets{};
   t.count = 2;
+  t.graded = out.graded;
   const bool both = sigma == 3U;
   bool stays_placed = false;
   for (const game::Role r : kRoles) {
@@ -343,7 +375,8 @@ void controller_fallback_step(Controller& c, const ControllerInput& in, bool ego
   const int pred = find_predecessor(p.geometry, in.ego, in.objects, in.n_objects);
   out.predecessor_id = (pred >= 0) ? static_cast<int>(in.objects[pred].id) : -1;
   select_intruders(c, in, pred, c.intruders);
-  out.accel_command = finish_step(c, in, pred, a_fallback, out);
+  check_envelope(c, in, pred, out);
+  out.accel_command = finish_step(c, in, a_fallback, out);
   out.powertrain_command = compensated_command(p.powertrain.resistance, in.ego.v, out.accel_command);
   ++c.step;
 }
@@ -360,6 +393,7 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
   const int pred = find_predecessor(p.geometry, in.ego, in.objects, in.n_objects);
   out.predecessor_id = (pred >= 0) ? static_cast<int>(in.objects[pred].id) : -1;
   select_intruders(c, in, pred, c.intruders);
+  check_envelope(c, in, pred, out);
 
   double a_d = 0.0;
   if (!c.ready) {
@@ -382,6 +416,7 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
     targets.count = 1;
     targets.probability[0] = 1.0;
     targets.enforce_safety[0] = true;
+    targets.graded = out.graded;  // graded response below the margin (docs/mpc.md)
     if (pred >= 0) {
       predict_braking(targets.prediction[0], in.objects[pred].x.s, in.objects[pred].x.v, c.motion_now[pred].accel,
                       p.mpc.dt_s);
@@ -427,7 +462,7 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
 
   // The safety envelope's final check, then Algorithm line 12: apply with compensation (eqn
   // ucomp_ftil); the delay histories remember the command as the powertrain applies it.
-  a_d = finish_step(c, in, pred, a_d, out);
+  a_d = finish_step(c, in, a_d, out);
   out.accel_command = a_d;
   out.powertrain_command = compensated_command(p.powertrain.resistance, in.ego.v, a_d);
   ++c.step;

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "ecodrive/game/game.hpp"
+#include "ecodrive/game/mirror.hpp"
 #include "ecodrive/mpc.hpp"
 #include "ecodrive/object_motion.hpp"
 #include "ecodrive/params.hpp"
@@ -69,6 +70,7 @@ struct ControllerOutput {
   MpcFallback fallback = MpcFallback::kNone;
   double controller_accel = 0.0;    ///< a_d the controller chose before the safety envelope
   EnvelopeResult envelope{};        ///< the safety envelope's check of this step
+  bool graded = false;  ///< envelope holds, nobody watched brakes: MPC margin deficits closed gently (docs/mpc.md)
   bool game_deferred = false;       ///< a due game solve was moved to the next step (step budget)
   bool second_solve_yielded = false;  ///< the cut-in solve was not optimal: the first solve's command kept
 };
@@ -76,6 +78,7 @@ struct ControllerOutput {
 /// What the controller tracks about the potential cut-in vehicle between steps.
 struct CutinTracker {
   int id = -1;                       ///< tracked id of the candidate, -1 if none
+  game::Side side = game::Side::kLeft;  ///< the lane it comes from (the game is mirrored for kRight)
   VehicleState previous{};           ///< its state at the previous step
   bool have_previous = false;        ///< previous is from the step before this one
   RoleBelief belief{};               ///< P(sigma | xi(t)) (eqn role_prop_update)
@@ -84,6 +87,7 @@ struct CutinTracker {
   VehicleState trajectory[2][kMpcHorizon + 1]{};  ///< predicted cut-in states per role
   int k_cross[2] = {-1, -1};         ///< crossing step per role (eqn crossing_step)
   bool game_pending = false;         ///< a game solve is due but was deferred by the step budget
+  double still_since_s = 0.0;        ///< since when it has kept to its own lane's centre (docs/cutin.md)
 };
 
 /// The controller's state across steps: configuration, MPC workspace, delay history.
