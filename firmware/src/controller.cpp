@@ -206,7 +206,7 @@ void check_envelope(Controller& c, const ControllerInput& in, int pred, Controll
   // is seen braking (a braking lead keeps the full margin and the hardest braking it asks for).
   const bool braking = std::any_of(std::begin(watched_motion), std::begin(watched_motion) + n,
                                    [](const ObjectMotion& m) { return m.accel < 0.0; });
-  out.graded = !out.envelope.violated && !braking;
+  out.graded = p.mpc.graded_response && !out.envelope.violated && !braking;
   ECODRIVE_PROFILE_END(kEnvelope);
 }
 

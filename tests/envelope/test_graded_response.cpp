@@ -24,7 +24,8 @@ struct Outcome {
 // Closed loop (sil::EgoPlant, 0.6 s delay): the ego at v0 and one car at (s0 + L_veh ahead,
 // v_car, side * 4) that moves toward the ego lane centre at 2 m/s and keeps its speed.
 Outcome run(ControllerKind kind, double v0, double gap0, double v_car, double side) {
-  const ModelParams p = paper_fit();
+  ModelParams p = paper_fit();
+  p.mpc.graded_response = true;  // off by default (docs/mpc.md); this test is about the rule itself
   auto c = std::make_unique<Controller>();
   ControllerConfig cfg;
   cfg.params = p;
