@@ -61,9 +61,12 @@ TEST(PutOffCutin, AnticipationOfACutInThatKeepsBeingPutOffIsBounded) {
 }
 
 TEST(PutOffCutin, WithoutTheBoundTheControllerWaitsForItForSeconds) {
-  // The same run with the bound switched off: the check above fails on it.
+  // The same run with the bound switched off: the check above fails on it. The graded response
+  // (off by default, docs/mpc.md) is on as in the campaign run that found the case: with it off
+  // the ego's harder braking makes the agent cut in at 4.6 s instead of putting it off.
   ModelParams p = paper_fit();
   p.cutin.max_still_s = 1000.0;
+  p.mpc.graded_response = true;
   EXPECT_GT(longest_still_prediction(p), 2.0);
 }
 
