@@ -118,7 +118,6 @@ void rollout(const Context& c, const Table& t, const VehicleState& x0, PlayerNod
   const GameParams& p = *c.p;
   const Geometry& g = *c.g;
   nodes.x[0] = x0;
-  nodes.u[0] = VehicleInput{0.0, 0.0};
   nodes.reward[0] = 0.0;
   nodes.traffic_coll[0] = 0U;
   nodes.traffic_head[0] = 0U;
@@ -143,7 +142,6 @@ void rollout(const Context& c, const Table& t, const VehicleState& x0, PlayerNod
                      p.omega[4] * absd(x.l - p.l_target_m) -
                      p.omega[5] * std::sqrt(u.a * u.a + u.v_l * u.v_l);
     nodes.x[n] = x;
-    nodes.u[n] = u;
     nodes.reward[n] = nodes.reward[par] + c.discount[k] * r;
     const unsigned b = 1U << static_cast<unsigned>(k);
     nodes.traffic_coll[n] = static_cast<std::uint8_t>(nodes.traffic_coll[par] | (coll ? b : 0U));
@@ -169,20 +167,33 @@ void include(EgoBound& b, const EgoBound& o) {
   if (o.v_tau > b.v_tau) { b.v_tau = o.v_tau; }
 }
 
-/// Subtree bounds of the inner ego nodes: for every inner node and step, the range of s and l
-/// and the largest v over the sequences through the node, in the form first_interaction compares.
-/// Children first (reverse preorder): at steps before the node's depth all its sequences share
-/// one state, later steps are the union of the children's bounds. With sub-step collision
-/// checks the whole step counts: the state before it is included too (s and l are monotone
-/// within a step since v >= v_min >= 0 there).
+/// Stored bounds of inner ego node n: entry k - bound_first_step(depth) is step k.
+EgoBound* ego_bound_row(GameWorkspace& ws, int n) {
+  const int d = kEgoTable.depth[n];
+  return &ws.bound[ego_bound_offset(d) + static_cast<int>(kEgoTable.level[n]) * (kHorizon - bound_first_step(d))];
+}
+
+/// The same, read-only.
+const EgoBound* ego_bound_row(const GameWorkspace& ws, int n) {
+  const int d = kEgoTable.depth[n];
+  return &ws.bound[ego_bound_offset(d) + static_cast<int>(kEgoTable.level[n]) * (kHorizon - bound_first_step(d))];
+}
+
+/// Subtree bounds of the inner ego nodes: for every inner node and stored step, the range of s
+/// and l and the largest v over the sequences through the node, in the form first_interaction
+/// compares. Children first (reverse preorder): at steps before the node's depth all its
+/// sequences share one state, later steps are the union of the children's bounds. With sub-step
+/// collision checks the whole step counts: the state before it is included too (s and l are
+/// monotone within a step since v >= v_min >= 0 there).
 void ego_bounds(const Context& c, GameWorkspace& ws) {
   const bool with_prev = c.sub > 1;
   for (int n = kEgoNodes - 1; n >= 0; --n) {
     const int d = kEgoTable.depth[n];
     if (d >= kHorizon) { continue; }
-    EgoBound* bn = ws.bound[kEgoTable.inner[n]];
+    EgoBound* bn = ego_bound_row(ws, n);
+    const int k0 = bound_first_step(d);
     const int q = kEgoTable.first_seq[n];  // one sequence through n
-    for (int k = 0; k < kHorizon; ++k) {
+    for (int k = k0; k < kHorizon; ++k) {
       EgoBound b{kBig, -kBig, kBig, -kBig, -kBig};
       if (k < d) {
         include(b, ws.ego.x[kEgoTable.path[q][k]]);
@@ -194,21 +205,18 @@ void ego_bounds(const Context& c, GameWorkspace& ws) {
             include(b, ws.ego.x[ch]);
             if (with_prev) { include(b, ws.ego.x[n]); }
           } else {
-            include(b, ws.bound[kEgoTable.inner[ch]][k]);
+            include(b, ego_bound_row(ws, ch)[k - bound_first_step(d + 1)]);
           }
           ch = kEgoTable.skip[ch];
         }
       }
-      bn[k] = b;
+      bn[k - k0] = b;
     }
   }
-  for (int n = 0; n < kEgoInnerNodes; ++n) {
-    for (int k = 0; k < kHorizon; ++k) {
-      EgoBound& b = ws.bound[n][k];
-      b.l_lo_w -= c.W;
-      b.l_hi_w += c.W;
-      b.v_tau = ((b.v_tau > 0.0) ? b.v_tau : 0.0) * c.tau;
-    }
+  for (EgoBound& b : ws.bound) {
+    b.l_lo_w -= c.W;
+    b.l_hi_w += c.W;
+    b.v_tau = ((b.v_tau > 0.0) ? b.v_tau : 0.0) * c.tau;
   }
 }
 
@@ -246,15 +254,17 @@ void row_bound(const Context& c, const GameWorkspace& ws, const Table& ct, int c
   }
 }
 
-/// Pruning rule: first step k >= k0 at which the cut-in sequence of row bound r may have a
-/// non-zero pairwise term with some ego sequence through the inner node of inner index n, or
-/// kHorizon if none. Needs |dl| <= W_veh and -L - v_e tau <= s_e - s_c <= L + v_c tau at step k
-/// (closed, hence conservative).
-inline int first_interaction(const GameWorkspace& ws, const RowBound& r, int n, int k0) {
-  const EgoBound* b = ws.bound[n];
+/// Pruning rule: first step k >= bound_first_step(depth of n) at which the cut-in sequence of
+/// row bound r may have a non-zero pairwise term with some ego sequence through the inner ego
+/// node n, or kHorizon if none. Needs |dl| <= W_veh and -L - v_e tau <= s_e - s_c <= L + v_c tau
+/// at step k (closed, hence conservative).
+inline int first_interaction(const GameWorkspace& ws, const RowBound& r, int n) {
+  const int k0 = bound_first_step(kEgoTable.depth[n]);
+  const EgoBound* b = ego_bound_row(ws, n);
   for (int k = k0; k < kHorizon; ++k) {
-    if (r.l_hi[k] >= b[k].l_lo_w && r.l_lo[k] <= b[k].l_hi_w &&  // lateral
-        b[k].s_hi >= r.s_lo_l[k] - b[k].v_tau && b[k].s_lo <= r.s_hi_w[k]) {  // longitudinal
+    const EgoBound& bk = b[k - k0];
+    if (r.l_hi[k] >= bk.l_lo_w && r.l_lo[k] <= bk.l_hi_w &&  // lateral
+        bk.s_hi >= r.s_lo_l[k] - bk.v_tau && bk.s_lo <= r.s_hi_w[k]) {  // longitudinal
       return k;
     }
   }
@@ -281,6 +291,12 @@ inline unsigned end_bits(const Context& c, const VehicleState& xc, double vc_tau
   return (dl < c.W) ? (1U << (k + kPairCollShift)) : 0U;  // |ds| < L_veh
 }
 
+/// Input of the step into node n of trie t (rollout's action_input, recomputed: the same doubles).
+template <class Table, int NNodes>
+VehicleInput node_input(const Context& c, const Table& t, const PlayerNodes<NNodes>& nodes, int n) {
+  return action_input(*c.p, *c.g, static_cast<Action>(t.action[n]), nodes.x[t.parent[n]], c.p->dt_s);
+}
+
 /// Pairwise bits of step k (the step into cut-in node cn and ego node en, both of depth k + 1):
 /// end_bits, and with substeps the box overlap at the inner instants of the step.
 template <class Table>
@@ -289,7 +305,8 @@ unsigned step_bits(const Context& c, const GameWorkspace& ws, const Table& ct, i
   unsigned m = end_bits(c, xc, xc.v * c.tau, ws.ego.x[en], k);
   const unsigned cb = 1U << (k + kPairCollShift);
   if ((m & cb) == 0U && c.sub > 1 &&
-      overlap_within(c, ws.cut.x[ct.parent[cn]], ws.cut.u[cn], ws.ego.x[kEgoTable.parent[en]], ws.ego.u[en])) {
+      overlap_within(c, ws.cut.x[ct.parent[cn]], node_input(c, ct, ws.cut, cn), ws.ego.x[kEgoTable.parent[en]],
+                     node_input(c, kEgoTable, ws.ego, en))) {
     m |= cb;
   }
   return m;
@@ -348,6 +365,10 @@ double pair_value(const Context& c, unsigned coll, unsigned head, unsigned tcoll
   return c.coll_value[coll & ~tcoll & kStepBits] + c.head_value[head & ~thead & kStepBits];
 }
 
+/// The ego's pairwise term of a 10-bit index i = m & ego_keep (bits 0-4 collision, 5-9 headway):
+/// -omega1 sum lambda^k over the collision bits - omega2 sum lambda^k over the headway bits.
+double ego_term(const Context& c, unsigned i) { return c.coll_value[i & kStepBits] + c.head_value[i >> kHorizonBits]; }
+
 double rel_tol(double q, double rel) { return rel * absd(q); }
 
 /// Pass 1 (pruned): for every active cut-in row, walk the ego trie in preorder, skip subtrees
@@ -381,7 +402,7 @@ int pass1(const Context& c, GameWorkspace& ws, const Table& ct) {
     while (n < kEgoNodes) {
       const int d = kEgoTable.depth[n];
       if (n >= open_end) {
-        const int kp = first_interaction(ws, rb, kEgoTable.inner[n], d - 1);
+        const int kp = first_interaction(ws, rb, n);
         if (kp >= kHorizon) {
           n = kEgoTable.skip[n];
           continue;
@@ -405,7 +426,7 @@ int pass1(const Context& c, GameWorkspace& ws, const Table& ct) {
             last = m;
           }
           const int e = kEgoTable.first_seq[leaf];
-          const double ve = ws.pair_term[m & ws.ego_keep[leaf]];  // = pair_value of the ego
+          const double ve = ego_term(c, m & ws.ego_keep[leaf]);  // = pair_value of the ego
           if (ve < ws.min_pair_ego[e]) { ws.min_pair_ego[e] = ve; }
         }
       }
@@ -426,7 +447,6 @@ void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWork
   rollout(c, ct, sc.cutin, ws.cut);
   rollout(c, kEgoTable, sc.ego, ws.ego);
   ego_bounds(c, ws);
-  for (unsigned i = 0U; i < kPairTermCount; ++i) { ws.pair_term[i] = c.coll_value[i & kStepBits] + c.head_value[i >> kHorizonBits]; }
   for (int n = 0; n < kEgoNodes; ++n) {
     const unsigned keep = (~static_cast<unsigned>(ws.ego.traffic_coll[n]) & kStepBits) |
                           ((~static_cast<unsigned>(ws.ego.traffic_head[n]) & kStepBits) << kPairEgoHeadShift);
@@ -438,7 +458,7 @@ void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWork
   for (int ci = 0; ci < kNc; ++ci) {
     RowBound rb{};
     row_bound(c, ws, ct, ci, rb);
-    ws.row_active[ci] = (first_interaction(ws, rb, 0, 0) < kHorizon) ? 1U : 0U;
+    ws.row_active[ci] = (first_interaction(ws, rb, 0) < kHorizon) ? 1U : 0U;
     if (ws.row_active[ci] != 0U) {
       for (int k = 0; k < kHorizon; ++k) { ws.node_active[ct.path[ci][k]] = 1U; }
     }
@@ -454,17 +474,17 @@ void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWork
   {
     double qmax = -kBig;
     for (int e = 0; e < kNe; ++e) {
-      ws.q_ego[e] = ws.ego.reward[kEgoTable.path[e][kHorizon - 1]] + ws.min_pair_ego[e];
-      if (ws.q_ego[e] > qmax) { qmax = ws.q_ego[e]; }
+      ws.min_pair_ego[e] += ws.ego.reward[kEgoTable.path[e][kHorizon - 1]];  // now Q_f(e)
+      if (ws.min_pair_ego[e] > qmax) { qmax = ws.min_pair_ego[e]; }
     }
     const double thr = qmax - rel_tol(qmax, p.follower_rel_tol);
     int ns = 0;
     for (int e = 0; e < kNe; ++e) {
-      if (ws.q_ego[e] >= thr) { ws.set_list[ns++] = static_cast<std::uint16_t>(e); }
+      if (ws.min_pair_ego[e] >= thr) { ws.set_list[ns++] = static_cast<std::uint16_t>(e); }
     }
     const int lead = role_index(Role::kLeader);
     sol.ego_seq[lead] = ws.set_list[0];
-    sol.ego_value[lead] = ws.q_ego[ws.set_list[0]];
+    sol.ego_value[lead] = ws.min_pair_ego[ws.set_list[0]];
     sol.follower_set_size[lead] = ns;
     // Pass 2: Q_l(c) = P_c + min_{e in U_f*} pair_c (eqn leader_decision_strategy); first max
     // wins. Pair masks come from the stored prefix-pair masks plus the last step (no pair
@@ -498,19 +518,20 @@ void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWork
   {
     double qmax = -kBig;
     for (int ci = 0; ci < kNc; ++ci) {
-      ws.q_cut[ci] = ws.cut.reward[ct.path[ci][kHorizon - 1]] + ws.min_pair_cut[ci];
-      if (ws.q_cut[ci] > qmax) { qmax = ws.q_cut[ci]; }
+      ws.min_pair_cut[ci] += ws.cut.reward[ct.path[ci][kHorizon - 1]];  // now Q_f(c)
+      if (ws.min_pair_cut[ci] > qmax) { qmax = ws.min_pair_cut[ci]; }
     }
     const double thr = qmax - rel_tol(qmax, p.follower_rel_tol);
     int ns = 0;
     for (int ci = 0; ci < kNc; ++ci) {
-      if (ws.q_cut[ci] >= thr) { ws.set_list[ns++] = static_cast<std::uint16_t>(ci); }
+      if (ws.min_pair_cut[ci] >= thr) { ws.set_list[ns++] = static_cast<std::uint16_t>(ci); }
     }
     const int fol = role_index(Role::kFollower);
     sol.cutin_seq[fol] = ws.set_list[0];
-    sol.cutin_value[fol] = ws.q_cut[ws.set_list[0]];
+    sol.cutin_value[fol] = ws.min_pair_cut[ws.set_list[0]];
     sol.follower_set_size[fol] = ns;
-    for (int e = 0; e < kNe; ++e) { ws.q_ego[e] = 0.0; }
+    double* min_term = ws.min_pair_ego;  // game A's Q_f is dead: min-terms of the leader pass
+    for (int e = 0; e < kNe; ++e) { min_term[e] = 0.0; }
     for (int j = 0; j < ns; ++j) {
       const int ci = ws.set_list[j];
       if (ws.row_active[ci] == 0U) { continue; }
@@ -532,8 +553,8 @@ void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWork
                                                : end_bits(c, xcl, xcl_tau, ws.ego.x[leaf], kLast));
           ++evaluations;
           const int e = kEgoTable.first_seq[leaf];
-          const double v = ws.pair_term[m & ws.ego_keep[leaf]];
-          if (v < ws.q_ego[e]) { ws.q_ego[e] = v; }
+          const double v = ego_term(c, m & ws.ego_keep[leaf]);
+          if (v < min_term[e]) { min_term[e] = v; }
         }
         n = end;
       }
@@ -541,7 +562,7 @@ void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWork
     int best = 0;
     double best_q = -kBig;
     for (int e = 0; e < kNe; ++e) {
-      const double q = ws.ego.reward[kEgoTable.path[e][kHorizon - 1]] + ws.q_ego[e];
+      const double q = ws.ego.reward[kEgoTable.path[e][kHorizon - 1]] + min_term[e];
       if (q > best_q) {
         best_q = q;
         best = e;

@@ -1,6 +1,7 @@
 // The game's sequence tables (docs/game.md), built at compile time in this one translation unit
 // (read-only data); every figure that sequences.hpp states for the table types is checked here
 // against the construction.
+#include "ecodrive/game/game.hpp"
 #include "ecodrive/game/sequences.hpp"
 
 namespace ecodrive::game {
@@ -12,6 +13,16 @@ constexpr SetTable<kind> build() {
   static_assert(detail::sequence_count(kind) == set_sequences(kind), "set_sequences disagrees with the set");
   static_assert(detail::node_count(kind) == set_nodes(kind), "set_nodes disagrees with the set's trie");
   return build_table<set_sequences(kind), set_nodes(kind)>(kind);
+}
+
+/// The ego trie has 3^d nodes of depth d (the layout ego_bound_offset assumes).
+constexpr bool ego_levels_are_powers_of_three(const EgoTable& t) {
+  int nodes = 1;
+  for (int d = 0; d <= kHorizon; ++d) {
+    if (t.level_count[d] != nodes) { return false; }
+    nodes *= 3;
+  }
+  return true;
 }
 
 }  // namespace
@@ -26,6 +37,8 @@ constexpr EgoTable kEgoTable = build<SetKind::kEgo>();
 static_assert(kEgoTable.preorder, "the ego trie must be in preorder for subtree pruning");
 static_assert(kEgoTable.inner_count == kEgoInnerNodes, "kEgoInnerNodes disagrees with the ego trie");
 static_assert(kEgoTable.level_count[kHorizon] == kEgoSequences, "one ego leaf per sequence");
+static_assert(ego_levels_are_powers_of_three(kEgoTable), "ego_bound_offset assumes 3^d ego nodes of depth d");
+static_assert(kEgoBoundEntries == 299, "stored ego bounds: 1x5 + 3x5 + 9x4 + 27x3 + 81x2");
 static_assert(prefix_mask_count(kOwnLaneTable, kEgoTable) == kMaxPrefixMasks, "prefix-pair masks of the own-lane set");
 static_assert(prefix_mask_count(kBetweenR1A1, kEgoTable) <= kMaxPrefixMasks &&
                   prefix_mask_count(kBetweenR1A2, kEgoTable) <= kMaxPrefixMasks &&

@@ -23,7 +23,6 @@ namespace ecodrive::game {
 
 inline constexpr unsigned kHorizonBits = static_cast<unsigned>(kHorizon);  ///< one bit per game step
 inline constexpr unsigned kStepBits = (1U << kHorizonBits) - 1U;             ///< mask of the N step bits
-inline constexpr unsigned kPairTermCount = 1U << (2U * kHorizonBits);       ///< (overlap, headway) bit pairs
 
 /// Role of the CUT-IN vehicle in the game (the latent sigma of eqn deterministic_optimal_action).
 enum class Role : std::uint8_t { kLeader = 0, kFollower = 1 };
@@ -73,11 +72,11 @@ struct GameSolution {
   int pairs_total = 0;                ///< |cut-in set| x |ego set|
 };
 
-/// Per-node data of one player's trie, filled once per solve.
+/// Per-node data of one player's trie, filled once per solve. The node's input is not stored:
+/// action_input() of the node's action at its parent's state gives the same doubles again.
 template <int NNodes>
 struct PlayerNodes {
   VehicleState x[dim(NNodes)];       ///< state after the node's step (root: the initial state)
-  VehicleInput u[dim(NNodes)];       ///< input of the node's step (limited action input)
   double reward[dim(NNodes)];        ///< discounted per-sequence reward of the prefix
   std::uint8_t traffic_coll[dim(NNodes)];  ///< bit k: box overlap with vehicle 2 or 3 after step k
   std::uint8_t traffic_head[dim(NNodes)];  ///< bit k: r2 = -1 against vehicle 2 or 3 after step k
@@ -94,28 +93,46 @@ struct EgoBound {
   double v_tau;   ///< max(max v, 0) tau_desired
 };
 
-/// Caller-owned workspace of solve_game (117,528 B on x86-64: keep it static, not on the stack).
+/// First step whose pruning bound an inner ego node of depth d stores: the pruning walk tests a
+/// node of depth d only on steps k >= d - 1 (at the steps before, its bound equals its parent's).
+constexpr int bound_first_step(int depth) { return (depth > 1) ? depth - 1 : 0; }
+
+/// Stored pruning bounds of the inner ego nodes of depth 0 .. d-1 (3^j nodes of depth j, each
+/// with the steps bound_first_step(j) .. N-1): the first entry of depth d.
+constexpr int ego_bound_offset(int d) {
+  int n = 0;
+  int nodes = 1;
+  for (int j = 0; j < d && j < kHorizon; ++j) {
+    n += nodes * (kHorizon - bound_first_step(j));
+    nodes *= 3;
+  }
+  return n;
+}
+
+/// Number of stored ego pruning bounds: 1x5 + 3x5 + 9x4 + 27x3 + 81x2 = 299 (was 121 x 5 = 605).
+inline constexpr int kEgoBoundEntries = ego_bound_offset(kHorizon);
+
+/// Caller-owned workspace of solve_game (77,208 B on x86-64, was 117,528 B: keep it static, not on
+/// the stack). Shared between phases: min_pair_ego / min_pair_cut become the Q scratch of the
+/// follower sets, and min_pair_ego the leader pass's min-terms of game B.
 struct GameWorkspace {
   PlayerNodes<kMaxCutinNodes> cut;        ///< cut-in trie (own-lane or between-lanes set)
   PlayerNodes<kEgoNodes> ego;             ///< ego trie
-  EgoBound bound[kEgoInnerNodes][kHorizon];  ///< subtree bounds of the inner ego nodes per step
+  /// Subtree bounds of the inner ego nodes at the steps bound_first_step(depth) .. N-1, depth by
+  /// depth, in node-level order (ego_bound_offset).
+  EgoBound bound[kEgoBoundEntries];
   /// Pair masks (layout kPair*Shift, steps 0..d-1) of the node pairs (cut-in node, ego node) of
   /// equal depth d = 1 .. N-1, depth by depth, row-major (prefix_mask_offset); filled for the
   /// cut-in nodes of rows that may interact at all. A leaf pair's mask is the mask of its
   /// depth N-1 parent pair | the bits of step N-1.
   std::uint16_t prefix_mask[kMaxPrefixMasks];
   std::uint8_t node_active[kMaxCutinNodes];     ///< cut-in node lies on a row with row_active
-  /// Pairwise reward term of a 10-bit index (bits 0-4 collision, 5-9 headway at steps 0-4):
-  /// -omega1 sum lambda^k over the collision bits - omega2 sum lambda^k over the headway bits.
-  double pair_term[kPairTermCount];
   /// Per ego node: its pair-mask bits (collision, ego headway) not already penalised by the
-  /// traffic vehicles; the ego's pair term of mask m is pair_term[m & ego_keep[leaf]].
+  /// traffic vehicles; the ego's pair term of mask m is the term of the 10-bit index m & ego_keep.
   std::uint16_t ego_keep[kEgoNodes];
   std::uint8_t row_active[kMaxCutinSequences];  ///< cut-in sequence may interact with some ego sequence
-  double min_pair_cut[kMaxCutinSequences];  ///< min over ego sequences of the cut-in's pair term
-  double min_pair_ego[kEgoSequences];       ///< min over cut-in sequences of the ego's pair term
-  double q_cut[kMaxCutinSequences];         ///< scratch Q over cut-in sequences
-  double q_ego[kEgoSequences];              ///< scratch Q over ego sequences
+  double min_pair_cut[kMaxCutinSequences];  ///< min over ego sequences of the cut-in's pair term, then Q_f of game B
+  double min_pair_ego[kEgoSequences];       ///< min over cut-in sequences of the ego's pair term, then Q_f of game A, then game B's min-terms
   std::uint16_t set_list[kMaxCutinSequences];  ///< scratch: members of U_f*
 };
 
