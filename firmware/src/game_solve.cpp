@@ -312,33 +312,33 @@ unsigned step_bits(const Context& c, const GameWorkspace& ws, const Table& ct, i
   return m;
 }
 
-/// Fill the prefix-pair masks of the active cut-in nodes depth by depth:
-/// mask(cut-in node, ego node) = mask(parent pair) | bits of the nodes' step (one step each).
+/// Prefix-pair masks of the cut-in node by_level[i] (depth d = 1 .. N-1) against the ego nodes
+/// of depth d: mask(cut-in node, ego node) = mask(parent pair) | bits of the nodes' step (one step
+/// each); nothing for a node off the active rows. Items in by_level order fill depth by depth.
+/// Returns the pair evaluations made.
 template <class Table>
-void fill_prefix_masks(const Context& c, GameWorkspace& ws, const Table& ct) {
-  for (int d = 1; d < kHorizon; ++d) {
-    const int ne = kEgoTable.level_count[d];
-    const int ne_par = kEgoTable.level_count[d - 1];
-    const int e_begin = kEgoTable.level_begin[d];
-    const unsigned k = static_cast<unsigned>(d - 1);
-    const int offset = prefix_mask_offset(ct, kEgoTable, d);
-    const int offset_par = prefix_mask_offset(ct, kEgoTable, d - 1);
-    for (int i = ct.level_begin[d]; i < ct.level_begin[d + 1]; ++i) {
-      const int cn = ct.by_level[i];
-      if (ws.node_active[cn] == 0U) { continue; }
-      std::uint16_t* row = &ws.prefix_mask[offset + static_cast<int>(ct.level[cn]) * ne];
-      const std::uint16_t* prow =
-          (d == 1) ? nullptr : &ws.prefix_mask[offset_par + static_cast<int>(ct.level[ct.parent[cn]]) * ne_par];
-      const VehicleState xc = ws.cut.x[cn];
-      const double vc_tau = xc.v * c.tau;
-      for (int j = 0; j < ne; ++j) {
-        const int en = kEgoTable.by_level[e_begin + j];
-        const unsigned base = (prow == nullptr) ? 0U : prow[kEgoTable.level[kEgoTable.parent[en]]];
-        const unsigned bits = (c.sub > 1) ? step_bits(c, ws, ct, cn, en, k) : end_bits(c, xc, vc_tau, ws.ego.x[en], k);
-        row[j] = static_cast<std::uint16_t>(base | bits);
-      }
-    }
+int fill_prefix_node(const Context& c, GameWorkspace& ws, const Table& ct, int i) {
+  const int cn = ct.by_level[i];
+  if (ws.node_active[cn] == 0U) { return 0; }
+  const int d = ct.depth[cn];
+  const int ne = kEgoTable.level_count[d];
+  const int ne_par = kEgoTable.level_count[d - 1];
+  const int e_begin = kEgoTable.level_begin[d];
+  const unsigned k = static_cast<unsigned>(d - 1);
+  std::uint16_t* row = &ws.prefix_mask[prefix_mask_offset(ct, kEgoTable, d) + static_cast<int>(ct.level[cn]) * ne];
+  const std::uint16_t* prow =
+      (d == 1) ? nullptr
+               : &ws.prefix_mask[prefix_mask_offset(ct, kEgoTable, d - 1) +
+                                 static_cast<int>(ct.level[ct.parent[cn]]) * ne_par];
+  const VehicleState xc = ws.cut.x[cn];
+  const double vc_tau = xc.v * c.tau;
+  for (int j = 0; j < ne; ++j) {
+    const int en = kEgoTable.by_level[e_begin + j];
+    const unsigned base = (prow == nullptr) ? 0U : prow[kEgoTable.level[kEgoTable.parent[en]]];
+    const unsigned bits = (c.sub > 1) ? step_bits(c, ws, ct, cn, en, k) : end_bits(c, xc, vc_tau, ws.ego.x[en], k);
+    row[j] = static_cast<std::uint16_t>(base | bits);
   }
+  return ne;
 }
 
 /// Depth N-1 prefix-pair masks of cut-in sequence ci against the ego nodes of depth N-1
@@ -371,79 +371,89 @@ double ego_term(const Context& c, unsigned i) { return c.coll_value[i & kStepBit
 
 double rel_tol(double q, double rel) { return rel * absd(q); }
 
-/// Pass 1 (pruned): for every active cut-in row, walk the ego trie in preorder, skip subtrees
-/// that cannot interact, and evaluate the leaves of every remaining depth N-1 node directly (the
-/// bound test costs as much as the pair itself), one step each on top of the parent pair's
-/// mask. Fills both follower min-terms; returns the number of leaf pairs evaluated.
-template <bool kSubsteps, class Table>
-int pass1(const Context& c, GameWorkspace& ws, const Table& ct) {
-  for (int e = 0; e < kEgoSequences; ++e) { ws.min_pair_ego[e] = 0.0; }
-  int evaluations = 0;
-  for (int ci = 0; ci < Table::kSequences; ++ci) {
-    ws.min_pair_cut[ci] = 0.0;
-    if (ws.row_active[ci] == 0U) { continue; }
-    RowBound rb{};
-    row_bound(c, ws, ct, ci, rb);
-    const std::uint16_t* m4row = prefix_row(ws, ct, ci);
-    const int cleaf = ct.path[ci][kHorizon - 1];
-    const VehicleState xc = ws.cut.x[cleaf];
-    const double vc_tau = xc.v * c.tau;
-    const unsigned ctc = ws.cut.traffic_coll[cleaf];
-    const unsigned cth = ws.cut.traffic_head[cleaf];
-    double min_c = 0.0;
-    unsigned last = 0U;  // previous non-zero mask: the cut-in's term of a repeat cannot lower min_c
-    // Preorder walk over the inner nodes, each iteration advances n. At the steps k < d of a
-    // node of depth d all its sequences share one state, so the bounds there are the same for
-    // every node of its subtree (and for k < d-1 the same as its parent's): if the test passes
-    // at such a step, every node of the subtree passes (open_end); otherwise a child need only
-    // test steps k >= d. Same decisions as testing every node on all N steps.
-    int n = 1;
-    int open_end = 0;  // nodes below open_end pass without a test
-    while (n < kEgoNodes) {
-      const int d = kEgoTable.depth[n];
-      if (n >= open_end) {
-        const int kp = first_interaction(ws, rb, n);
-        if (kp >= kHorizon) {
-          n = kEgoTable.skip[n];
-          continue;
-        }
-        if (kp < d) { open_end = kEgoTable.skip[n]; }
-      }
-      if (d < kHorizon - 1) {
-        ++n;
-        continue;
-      }
-      const unsigned m4 = m4row[kEgoTable.level[n]];
-      const int end = kEgoTable.skip[n];
-      for (int leaf = n + 1; leaf < end; ++leaf) {
-        const unsigned m = m4 | (kSubsteps ? step_bits(c, ws, ct, cleaf, leaf, kLast)
-                                           : end_bits(c, xc, vc_tau, ws.ego.x[leaf], kLast));
-        if (m != 0U) {
-          const unsigned coll = (m >> kPairCollShift) & kStepBits;
-          if (m != last) {
-            const double vc = pair_value(c, coll, (m >> kPairCutHeadShift) & kStepBits, ctc, cth);
-            if (vc < min_c) { min_c = vc; }
-            last = m;
-          }
-          const int e = kEgoTable.first_seq[leaf];
-          const double ve = ego_term(c, m & ws.ego_keep[leaf]);  // = pair_value of the ego
-          if (ve < ws.min_pair_ego[e]) { ws.min_pair_ego[e] = ve; }
-        }
-      }
-      evaluations += end - n - 1;
-      n = end;
-    }
-    ws.min_pair_cut[ci] = min_c;
-  }
-  return evaluations;
+/// Work units of one pair evaluation: the end-of-step test, and with substeps the sub - 1 inner
+/// instants (docs/game.md, "Time-sliced solve").
+int evaluation_units(const Context& c) { return c.sub; }
+
+/// Work units of the setup item of a cut-in table: both rollouts (kRolloutNodeUnits per node,
+/// times the substeps of the traffic checks), the stored ego bounds, the active-row test of
+/// every cut-in sequence.
+template <class Table>
+int setup_units(const Context& c) {
+  return (Table::kNodes + kEgoNodes) * kRolloutNodeUnits * c.sub + kEgoBoundEntries +
+         Table::kSequences * kRowTestUnits;
 }
 
+/// Work units of a scan over n per-sequence values (Q_f, U_f*, argmax).
+constexpr int scan_units(int n) { return (n + kScanEntriesPerUnit - 1) / kScanEntriesPerUnit; }
+
+/// Pass 1 (pruned) for the active cut-in row ci: walk the ego trie in preorder, skip subtrees
+/// that cannot interact, and evaluate the leaves of every remaining depth N-1 node directly (the
+/// bound test costs as much as the pair itself), one step each on top of the parent pair's
+/// mask. Fills the row's follower min-term and lowers the ego's; `evaluations` and `tests` count
+/// the leaf pairs evaluated and the bound tests made.
+template <bool kSubsteps, class Table>
+void pass1_row(const Context& c, GameWorkspace& ws, const Table& ct, int ci, int& evaluations, int& tests) {
+  RowBound rb{};
+  row_bound(c, ws, ct, ci, rb);
+  const std::uint16_t* m4row = prefix_row(ws, ct, ci);
+  const int cleaf = ct.path[ci][kHorizon - 1];
+  const VehicleState xc = ws.cut.x[cleaf];
+  const double vc_tau = xc.v * c.tau;
+  const unsigned ctc = ws.cut.traffic_coll[cleaf];
+  const unsigned cth = ws.cut.traffic_head[cleaf];
+  double min_c = 0.0;
+  unsigned last = 0U;  // previous non-zero mask: the cut-in's term of a repeat cannot lower min_c
+  // Preorder walk over the inner nodes, each iteration advances n. At the steps k < d of a
+  // node of depth d all its sequences share one state, so the bounds there are the same for
+  // every node of its subtree (and for k < d-1 the same as its parent's): if the test passes
+  // at such a step, every node of the subtree passes (open_end); otherwise a child need only
+  // test steps k >= d. Same decisions as testing every node on all N steps.
+  int n = 1;
+  int open_end = 0;  // nodes below open_end pass without a test
+  while (n < kEgoNodes) {
+    const int d = kEgoTable.depth[n];
+    if (n >= open_end) {
+      ++tests;
+      const int kp = first_interaction(ws, rb, n);
+      if (kp >= kHorizon) {
+        n = kEgoTable.skip[n];
+        continue;
+      }
+      if (kp < d) { open_end = kEgoTable.skip[n]; }
+    }
+    if (d < kHorizon - 1) {
+      ++n;
+      continue;
+    }
+    const unsigned m4 = m4row[kEgoTable.level[n]];
+    const int end = kEgoTable.skip[n];
+    for (int leaf = n + 1; leaf < end; ++leaf) {
+      const unsigned m = m4 | (kSubsteps ? step_bits(c, ws, ct, cleaf, leaf, kLast)
+                                         : end_bits(c, xc, vc_tau, ws.ego.x[leaf], kLast));
+      if (m != 0U) {
+        const unsigned coll = (m >> kPairCollShift) & kStepBits;
+        if (m != last) {
+          const double vc = pair_value(c, coll, (m >> kPairCutHeadShift) & kStepBits, ctc, cth);
+          if (vc < min_c) { min_c = vc; }
+          last = m;
+        }
+        const int e = kEgoTable.first_seq[leaf];
+        const double ve = ego_term(c, m & ws.ego_keep[leaf]);  // = pair_value of the ego
+        if (ve < ws.min_pair_ego[e]) { ws.min_pair_ego[e] = ve; }
+      }
+    }
+    evaluations += end - n - 1;
+    n = end;
+  }
+  ws.min_pair_cut[ci] = min_c;
+}
+
+/// Setup item: rollouts of both tries, ego bounds, the ego's traffic masks, the rows that may
+/// interact with some ego sequence at all (root bounds) and their cut-in nodes, the pass-1
+/// min-terms cleared.
 template <class Table>
-void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWorkspace& ws,
-                GameSolution& sol) {
-  constexpr int kNc = Table::kSequences;
-  constexpr int kNe = kEgoSequences;
-  const GameParams& p = *c.p;
+void setup(const Context& c, GameWorkspace& ws, const Table& ct, const GameScene& sc) {
   rollout(c, ct, sc.cutin, ws.cut);
   rollout(c, kEgoTable, sc.ego, ws.ego);
   ego_bounds(c, ws);
@@ -452,130 +462,262 @@ void solve_with(const Context& c, const Table& ct, const GameScene& sc, GameWork
                           ((~static_cast<unsigned>(ws.ego.traffic_head[n]) & kStepBits) << kPairEgoHeadShift);
     ws.ego_keep[n] = static_cast<std::uint16_t>(keep);
   }
-  // Rows that may interact with some ego sequence at all (root bounds), their cut-in nodes, and
-  // the prefix-pair masks of those nodes.
   for (int n = 0; n < Table::kNodes; ++n) { ws.node_active[n] = 0U; }
-  for (int ci = 0; ci < kNc; ++ci) {
+  for (int ci = 0; ci < Table::kSequences; ++ci) {
     RowBound rb{};
     row_bound(c, ws, ct, ci, rb);
     ws.row_active[ci] = (first_interaction(ws, rb, 0) < kHorizon) ? 1U : 0U;
     if (ws.row_active[ci] != 0U) {
       for (int k = 0; k < kHorizon; ++k) { ws.node_active[ct.path[ci][k]] = 1U; }
     }
+    ws.min_pair_cut[ci] = 0.0;
   }
-  fill_prefix_masks(c, ws, ct);
+  for (double& m : ws.min_pair_ego) { m = 0.0; }
+}
 
-  // Pass 1 (pruned): the follower min-terms of both games.
-  int evaluations = (c.sub > 1) ? pass1<true>(c, ws, ct) : pass1<false>(c, ws, ct);
-  sol.pairs_total = kNc * kNe;
-  const int screened = evaluations;
+/// Members of U_f* = {i : q[i] >= max q - rel_tol} into ws.set_list (enumeration order); returns
+/// their number.
+int follower_set(const GameParams& p, const double* q, int n, GameWorkspace& ws) {
+  double qmax = -kBig;
+  for (int i = 0; i < n; ++i) {
+    if (q[i] > qmax) { qmax = q[i]; }
+  }
+  const double thr = qmax - rel_tol(qmax, p.follower_rel_tol);
+  int ns = 0;
+  for (int i = 0; i < n; ++i) {
+    if (q[i] >= thr) { ws.set_list[ns++] = static_cast<std::uint16_t>(i); }
+  }
+  return ns;
+}
 
-  // Game A: cut-in leader, ego follower. Q_f(e) = P_e + min_c pair_e (eqn follower_decision_strategy).
-  {
-    double qmax = -kBig;
-    for (int e = 0; e < kNe; ++e) {
-      ws.min_pair_ego[e] += ws.ego.reward[kEgoTable.path[e][kHorizon - 1]];  // now Q_f(e)
-      if (ws.min_pair_ego[e] > qmax) { qmax = ws.min_pair_ego[e]; }
+/// Game A (cut-in leader, ego follower), Q_l of row ci: P_c + min_{e in U_f*} pair_c (eqn
+/// leader_decision_strategy); the first max wins. Pair masks come from the stored prefix-pair
+/// masks plus the last step (no pair table); rows that interact with nothing are skipped.
+/// Returns the pair evaluations.
+template <class Table>
+int leader_row(const Context& c, const GameWorkspace& ws, const Table& ct, int ci, GameJob& job) {
+  const int cleaf = ct.path[ci][kHorizon - 1];
+  double mn = 0.0;
+  int evaluations = 0;
+  if (ws.row_active[ci] != 0U) {
+    const std::uint16_t* m4row = prefix_row(ws, ct, ci);
+    for (int j = 0; j < job.ns; ++j) {
+      const unsigned m = pair_mask(c, ws, ct, m4row, ci, ws.set_list[j]);
+      ++evaluations;
+      const double v = pair_value(c, (m >> kPairCollShift) & kStepBits, (m >> kPairCutHeadShift) & kStepBits,
+                                  ws.cut.traffic_coll[cleaf], ws.cut.traffic_head[cleaf]);
+      if (v < mn) { mn = v; }
     }
-    const double thr = qmax - rel_tol(qmax, p.follower_rel_tol);
-    int ns = 0;
-    for (int e = 0; e < kNe; ++e) {
-      if (ws.min_pair_ego[e] >= thr) { ws.set_list[ns++] = static_cast<std::uint16_t>(e); }
+  }
+  const double q = ws.cut.reward[cleaf] + mn;
+  if (q > job.best_q) {
+    job.best_q = q;
+    job.best = ci;
+  }
+  return evaluations;
+}
+
+/// Game B (cut-in follower, ego leader), member j of U_f*: lowers the ego's min-terms (in
+/// ws.min_pair_ego) by the pairs with that cut-in row over every ego leaf. Returns the pair
+/// evaluations.
+template <class Table>
+int follower_member(const Context& c, GameWorkspace& ws, const Table& ct, int j) {
+  const int ci = ws.set_list[j];
+  if (ws.row_active[ci] == 0U) { return 0; }
+  const std::uint16_t* m4row = prefix_row(ws, ct, ci);
+  const int cleaf = ct.path[ci][kHorizon - 1];
+  const VehicleState xcl = ws.cut.x[cleaf];
+  const double xcl_tau = xcl.v * c.tau;
+  double* min_term = ws.min_pair_ego;  // game A's Q_f is dead: min-terms of the leader pass
+  int evaluations = 0;
+  // Ego leaves in preorder, grouped under their depth N-1 parents.
+  int n = 1;
+  while (n < kEgoNodes) {  // each iteration advances n
+    if (kEgoTable.depth[n] != kHorizon - 1) {
+      ++n;
+      continue;
     }
-    const int lead = role_index(Role::kLeader);
-    sol.ego_seq[lead] = ws.set_list[0];
-    sol.ego_value[lead] = ws.min_pair_ego[ws.set_list[0]];
-    sol.follower_set_size[lead] = ns;
-    // Pass 2: Q_l(c) = P_c + min_{e in U_f*} pair_c (eqn leader_decision_strategy); first max
-    // wins. Pair masks come from the stored prefix-pair masks plus the last step (no pair
-    // table); rows that interact with nothing are skipped.
-    int best = 0;
-    double best_q = -kBig;
-    for (int ci = 0; ci < kNc; ++ci) {
-      const int cleaf = ct.path[ci][kHorizon - 1];
-      double mn = 0.0;
-      if (ws.row_active[ci] != 0U) {
-        const std::uint16_t* m4row = prefix_row(ws, ct, ci);
-        for (int j = 0; j < ns; ++j) {
-          const unsigned m = pair_mask(c, ws, ct, m4row, ci, ws.set_list[j]);
-          ++evaluations;
-          const double v = pair_value(c, (m >> kPairCollShift) & kStepBits, (m >> kPairCutHeadShift) & kStepBits,
-                                      ws.cut.traffic_coll[cleaf], ws.cut.traffic_head[cleaf]);
-          if (v < mn) { mn = v; }
+    const unsigned m4 = m4row[kEgoTable.level[n]];
+    const int end = kEgoTable.skip[n];
+    for (int leaf = n + 1; leaf < end; ++leaf) {
+      const unsigned m = m4 | ((c.sub > 1) ? step_bits(c, ws, ct, cleaf, leaf, kLast)
+                                           : end_bits(c, xcl, xcl_tau, ws.ego.x[leaf], kLast));
+      ++evaluations;
+      const int e = kEgoTable.first_seq[leaf];
+      const double v = ego_term(c, m & ws.ego_keep[leaf]);
+      if (v < min_term[e]) { min_term[e] = v; }
+    }
+    n = end;
+  }
+  return evaluations;
+}
+
+/// Upper bound of the work units of the next item of `job` (the slice loop starts an item only
+/// when it fits the quota, or when the slice has run nothing yet).
+template <class Table>
+int next_item_units(const Context& c, const GameJob& job) {
+  const int w = evaluation_units(c);
+  switch (job.phase) {
+    case GamePhase::kSetup: return setup_units<Table>(c);
+    case GamePhase::kPrefixMasks: return kItemUnits + w * kEgoTable.level_count[kHorizon - 1];
+    case GamePhase::kPass1: return kItemUnits + w * kEgoSequences + kEgoInnerNodes;
+    case GamePhase::kLeaderSelect: return kItemUnits + scan_units(2 * kEgoSequences);
+    case GamePhase::kLeaderPass: return kItemUnits + w * job.ns;
+    case GamePhase::kFollowerSelect: return kItemUnits + scan_units(2 * Table::kSequences);
+    case GamePhase::kFollowerPass: return kItemUnits + w * kEgoSequences;
+    case GamePhase::kFollowerFinish: return kItemUnits + scan_units(kEgoSequences);
+    case GamePhase::kIdle:
+    case GamePhase::kDone: break;
+  }
+  return 0;
+}
+
+/// Run the next item of `job` (one phase step, in the order of GamePhase); returns the work
+/// units it took (at most next_item_units). Results are the same doubles as one uninterrupted
+/// solve: the items run the same operations in the same order.
+template <class Table>
+int run_item(const Context& c, const Table& ct, GameWorkspace& ws, GameJob& job) {
+  constexpr int kNc = Table::kSequences;
+  constexpr int kNe = kEgoSequences;
+  const GameParams& p = *c.p;
+  const int w = evaluation_units(c);
+  GameSolution& sol = job.sol;
+  const int lead = role_index(Role::kLeader);
+  const int fol = role_index(Role::kFollower);
+  switch (job.phase) {
+    case GamePhase::kSetup: {
+      setup(c, ws, ct, job.scene);
+      sol.pairs_total = kNc * kNe;
+      job.phase = GamePhase::kPrefixMasks;
+      job.index = ct.level_begin[1];
+      return setup_units<Table>(c);
+    }
+    case GamePhase::kPrefixMasks: {
+      const int ev = fill_prefix_node(c, ws, ct, job.index);
+      ++job.index;
+      if (job.index >= ct.level_begin[kHorizon]) {
+        job.phase = GamePhase::kPass1;
+        job.index = 0;
+      }
+      return kItemUnits + w * ev;
+    }
+    case GamePhase::kPass1: {
+      int ev = 0;
+      int tests = 0;
+      if (ws.row_active[job.index] != 0U) {
+        if (c.sub > 1) {
+          pass1_row<true>(c, ws, ct, job.index, ev, tests);
+        } else {
+          pass1_row<false>(c, ws, ct, job.index, ev, tests);
         }
       }
-      const double q = ws.cut.reward[cleaf] + mn;
-      if (q > best_q) {
-        best_q = q;
-        best = ci;
+      sol.pair_evaluations += ev;
+      ++job.index;
+      if (job.index >= kNc) {
+        job.screened = sol.pair_evaluations;
+        job.phase = GamePhase::kLeaderSelect;
+        job.index = 0;
       }
+      return kItemUnits + w * ev + tests;
     }
-    sol.cutin_seq[lead] = static_cast<std::uint16_t>(best);
-    sol.cutin_value[lead] = best_q;
+    case GamePhase::kLeaderSelect: {
+      // Game A: Q_f(e) = P_e + min_c pair_e (eqn follower_decision_strategy), in place.
+      for (int e = 0; e < kNe; ++e) { ws.min_pair_ego[e] += ws.ego.reward[kEgoTable.path[e][kHorizon - 1]]; }
+      job.ns = follower_set(p, ws.min_pair_ego, kNe, ws);
+      sol.ego_seq[lead] = ws.set_list[0];
+      sol.ego_value[lead] = ws.min_pair_ego[ws.set_list[0]];
+      sol.follower_set_size[lead] = job.ns;
+      job.best = 0;
+      job.best_q = -kBig;
+      job.phase = GamePhase::kLeaderPass;
+      job.index = 0;
+      return kItemUnits + scan_units(2 * kNe);
+    }
+    case GamePhase::kLeaderPass: {
+      const int ev = leader_row(c, ws, ct, job.index, job);
+      sol.pair_evaluations += ev;
+      ++job.index;
+      if (job.index >= kNc) {
+        sol.cutin_seq[lead] = static_cast<std::uint16_t>(job.best);
+        sol.cutin_value[lead] = job.best_q;
+        job.phase = GamePhase::kFollowerSelect;
+        job.index = 0;
+      }
+      return kItemUnits + w * ev;
+    }
+    case GamePhase::kFollowerSelect: {
+      // Game B: Q_f(c) = P_c + min_e pair_c, in place; the ego's min-terms restart at 0.
+      for (int ci = 0; ci < kNc; ++ci) { ws.min_pair_cut[ci] += ws.cut.reward[ct.path[ci][kHorizon - 1]]; }
+      job.ns = follower_set(p, ws.min_pair_cut, kNc, ws);
+      sol.cutin_seq[fol] = ws.set_list[0];
+      sol.cutin_value[fol] = ws.min_pair_cut[ws.set_list[0]];
+      sol.follower_set_size[fol] = job.ns;
+      for (double& m : ws.min_pair_ego) { m = 0.0; }
+      job.phase = GamePhase::kFollowerPass;
+      job.index = 0;
+      return kItemUnits + scan_units(2 * kNc);
+    }
+    case GamePhase::kFollowerPass: {
+      const int ev = (job.index < job.ns) ? follower_member(c, ws, ct, job.index) : 0;
+      sol.pair_evaluations += ev;
+      ++job.index;
+      if (job.index >= job.ns) { job.phase = GamePhase::kFollowerFinish; }
+      return kItemUnits + w * ev;
+    }
+    case GamePhase::kFollowerFinish: {
+      int best = 0;
+      double best_q = -kBig;
+      for (int e = 0; e < kNe; ++e) {
+        const double q = ws.ego.reward[kEgoTable.path[e][kHorizon - 1]] + ws.min_pair_ego[e];
+        if (q > best_q) {
+          best_q = q;
+          best = e;
+        }
+      }
+      sol.ego_seq[fol] = static_cast<std::uint16_t>(best);
+      sol.ego_value[fol] = best_q;
+      sol.leader_pass_evaluations = sol.pair_evaluations - job.screened;
+      sol.status = GameStatus::kOk;
+      job.phase = GamePhase::kDone;
+      return kItemUnits + scan_units(kNe);
+    }
+    case GamePhase::kIdle:
+    case GamePhase::kDone: break;
   }
+  return 0;
+}
 
-  // Game B: cut-in follower, ego leader.
-  {
-    double qmax = -kBig;
-    for (int ci = 0; ci < kNc; ++ci) {
-      ws.min_pair_cut[ci] += ws.cut.reward[ct.path[ci][kHorizon - 1]];  // now Q_f(c)
-      if (ws.min_pair_cut[ci] > qmax) { qmax = ws.min_pair_cut[ci]; }
-    }
-    const double thr = qmax - rel_tol(qmax, p.follower_rel_tol);
-    int ns = 0;
-    for (int ci = 0; ci < kNc; ++ci) {
-      if (ws.min_pair_cut[ci] >= thr) { ws.set_list[ns++] = static_cast<std::uint16_t>(ci); }
-    }
-    const int fol = role_index(Role::kFollower);
-    sol.cutin_seq[fol] = ws.set_list[0];
-    sol.cutin_value[fol] = ws.min_pair_cut[ws.set_list[0]];
-    sol.follower_set_size[fol] = ns;
-    double* min_term = ws.min_pair_ego;  // game A's Q_f is dead: min-terms of the leader pass
-    for (int e = 0; e < kNe; ++e) { min_term[e] = 0.0; }
-    for (int j = 0; j < ns; ++j) {
-      const int ci = ws.set_list[j];
-      if (ws.row_active[ci] == 0U) { continue; }
-      const std::uint16_t* m4row = prefix_row(ws, ct, ci);
-      const int cleaf = ct.path[ci][kHorizon - 1];
-      const VehicleState xcl = ws.cut.x[cleaf];
-      const double xcl_tau = xcl.v * c.tau;
-      // Ego leaves in preorder, grouped under their depth N-1 parents.
-      int n = 1;
-      while (n < kEgoNodes) {  // each iteration advances n
-        if (kEgoTable.depth[n] != kHorizon - 1) {
-          ++n;
-          continue;
-        }
-        const unsigned m4 = m4row[kEgoTable.level[n]];
-        const int end = kEgoTable.skip[n];
-        for (int leaf = n + 1; leaf < end; ++leaf) {
-          const unsigned m = m4 | ((c.sub > 1) ? step_bits(c, ws, ct, cleaf, leaf, kLast)
-                                               : end_bits(c, xcl, xcl_tau, ws.ego.x[leaf], kLast));
-          ++evaluations;
-          const int e = kEgoTable.first_seq[leaf];
-          const double v = ego_term(c, m & ws.ego_keep[leaf]);
-          if (v < min_term[e]) { min_term[e] = v; }
-        }
-        n = end;
-      }
-    }
-    int best = 0;
-    double best_q = -kBig;
-    for (int e = 0; e < kNe; ++e) {
-      const double q = ws.ego.reward[kEgoTable.path[e][kHorizon - 1]] + min_term[e];
-      if (q > best_q) {
-        best_q = q;
-        best = e;
-      }
-    }
-    sol.ego_seq[fol] = static_cast<std::uint16_t>(best);
-    sol.ego_value[fol] = best_q;
+/// One slice of `job` on cut-in table ct: items while the next one fits `quota` units (the first
+/// always runs, so a slice makes progress). Returns the units used.
+template <class Table>
+int run_slice_with(const Context& c, const Table& ct, GameWorkspace& ws, GameJob& job, int quota) {
+  int used = 0;
+  int items = 0;
+  // Bounded: every item advances the job's (phase, index), and the phases' item counts are
+  // bounded by the table sizes; the slice ends at kDone or at the quota.
+  while (job.phase != GamePhase::kIdle && job.phase != GamePhase::kDone) {
+    if (items > 0 && used + next_item_units<Table>(c, job) > quota) { break; }
+    used += run_item(c, ct, ws, job);
+    ++items;
   }
-  sol.pair_evaluations = evaluations;
-  sol.leader_pass_evaluations = evaluations - screened;
+  return used;
 }
 
 }  // namespace
+
+int game_max_item_units(const GameParams& p) {
+  Context c{};
+  c.sub = p.collision_substeps;
+  GameJob job{};
+  job.ns = kEgoSequences;  // the leader pass (game A) is bounded by |U_f*| <= every ego sequence
+  int worst = 0;
+  for (int ph = static_cast<int>(GamePhase::kSetup); ph < static_cast<int>(GamePhase::kDone); ++ph) {
+    job.phase = static_cast<GamePhase>(ph);
+    const int u = next_item_units<OwnLaneTable>(c, job);
+    worst = (u > worst) ? u : worst;
+  }
+  return worst;
+}
 
 const char* game_status_name(GameStatus s) {
   switch (s) {
@@ -594,28 +736,51 @@ bool cutin_between_lanes(const GameParams& p, const Geometry& g, double l) {
   return !(to_target < p.lane_done_m) && !(to_origin < p.lane_keep_tol_m);
 }
 
-GameStatus solve_game(const GameParams& p, const Geometry& g, const GameScene& scene,
-                      GameWorkspace& ws, GameSolution& sol) {
-  sol = GameSolution{};
+GameStatus game_start(const GameParams& p, const Geometry& g, const GameScene& scene, GameJob& job) {
+  job = GameJob{};
   GameStatus st = check_params(p, g);
   if (st == GameStatus::kOk) { st = check_scene(scene); }
   if (st != GameStatus::kOk) {
-    sol.status = st;
+    job.sol.status = st;
     return st;
   }
-  Context c{};
-  make_context(c, p, g, scene);
-  sol.cutin_set = cutin_set_at(p, g, scene.cutin.l);
-  switch (sol.cutin_set) {
-    case SetKind::kCutinBetweenR2A1: solve_with(c, kBetweenR2A1, scene, ws, sol); break;
-    case SetKind::kCutinBetweenR1A1: solve_with(c, kBetweenR1A1, scene, ws, sol); break;
-    case SetKind::kCutinBetweenR1A2: solve_with(c, kBetweenR1A2, scene, ws, sol); break;
-    case SetKind::kCutinBetweenR2A2: solve_with(c, kBetweenR2A2, scene, ws, sol); break;
-    case SetKind::kCutinOwnLane:
-    case SetKind::kEgo: solve_with(c, kOwnLaneTable, scene, ws, sol); break;
-  }
-  sol.status = GameStatus::kOk;
+  job.scene = scene;
+  job.sol.cutin_set = cutin_set_at(p, g, scene.cutin.l);
+  job.phase = GamePhase::kSetup;
   return GameStatus::kOk;
+}
+
+bool game_running(const GameJob& job) { return job.phase != GamePhase::kIdle && job.phase != GamePhase::kDone; }
+
+int game_run_slice(const GameParams& p, const Geometry& g, GameWorkspace& ws, GameJob& job, int quota) {
+  if (!game_running(job)) { return 0; }
+  Context c{};
+  make_context(c, p, g, job.scene);
+  int used = 0;
+  switch (job.sol.cutin_set) {
+    case SetKind::kCutinBetweenR2A1: used = run_slice_with(c, kBetweenR2A1, ws, job, quota); break;
+    case SetKind::kCutinBetweenR1A1: used = run_slice_with(c, kBetweenR1A1, ws, job, quota); break;
+    case SetKind::kCutinBetweenR1A2: used = run_slice_with(c, kBetweenR1A2, ws, job, quota); break;
+    case SetKind::kCutinBetweenR2A2: used = run_slice_with(c, kBetweenR2A2, ws, job, quota); break;
+    case SetKind::kCutinOwnLane:
+    case SetKind::kEgo: used = run_slice_with(c, kOwnLaneTable, ws, job, quota); break;
+  }
+  ++job.slices;
+  job.units += used;
+  return used;
+}
+
+GameStatus solve_game(const GameParams& p, const Geometry& g, const GameScene& scene,
+                      GameWorkspace& ws, GameSolution& sol) {
+  GameJob job{};
+  const GameStatus st = game_start(p, g, scene, job);
+  if (st == GameStatus::kOk) {
+    // One slice with a quota above the whole solve (every phase's items are bounded by the table
+    // sizes, so the slice runs to kDone).
+    static_cast<void>(game_run_slice(p, g, ws, job, kUnboundedQuota));
+  }
+  sol = job.sol;
+  return sol.status;
 }
 
 int replan_steps(const GameParams& p, double dt_s) {

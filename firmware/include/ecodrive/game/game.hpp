@@ -158,10 +158,63 @@ SetKind cutin_set_at(const GameParams& p, const Geometry& g, double l);
 /// at least 1): the game instants are the steps k with k % replan_steps == 0.
 int replan_steps(const GameParams& p, double dt_s);
 
-/// Solve the game from scene x(t): all four strategies and the number of pair evaluations.
-/// Returns (and stores in sol.status) kOk or the input error.
+/// Solve the game from scene x(t) in one go (game_start and one unbounded slice): all four
+/// strategies and the number of pair evaluations. Returns (and stores in sol.status) kOk or the
+/// input error.
 GameStatus solve_game(const GameParams& p, const Geometry& g, const GameScene& scene,
                       GameWorkspace& ws, GameSolution& sol);
+
+/// Phase of a time-sliced game solve (docs/game.md, "Time-sliced solve"), in execution order.
+enum class GamePhase : std::uint8_t {
+  kIdle = 0,        ///< no solve started (or game_start rejected its input)
+  kSetup,           ///< rollouts, ego bounds, active rows (one item)
+  kPrefixMasks,     ///< prefix-pair masks, one cut-in node per item
+  kPass1,           ///< pruned pass 1 (both follower min-terms), one cut-in row per item
+  kLeaderSelect,    ///< game A: Q_f and U_f* of the ego follower (one item)
+  kLeaderPass,      ///< game A: Q_l of one cut-in row per item
+  kFollowerSelect,  ///< game B: Q_f and U_f* of the cut-in follower (one item)
+  kFollowerPass,    ///< game B: the ego's min-terms against one member of U_f* per item
+  kFollowerFinish,  ///< game B: the ego leader's argmax (one item)
+  kDone,            ///< `sol` holds the finished solve
+};
+
+/// Cursor of a time-sliced solve: plain data (no pointers); the node data lives in the
+/// GameWorkspace, which nobody else may use between the slices of one job.
+struct GameJob {
+  GamePhase phase = GamePhase::kIdle;  ///< what the next item does
+  GameScene scene{};                   ///< x(t) the solve started from
+  int index = 0;                       ///< next item (node, row or member) of the phase
+  int ns = 0;                          ///< |U_f*| of the game in progress
+  int best = 0;                        ///< game A: first best cut-in row so far
+  double best_q = 0.0;                 ///< its Q_l
+  int screened = 0;                    ///< pass-1 pair evaluations
+  int slices = 0;                      ///< slices run on this job
+  int units = 0;                       ///< work units run on this job (all slices)
+  GameSolution sol{};                  ///< the result: status kOk once phase == kDone
+};
+
+/// Work units of the slices (docs/game.md): one pair evaluation is collision_substeps units
+/// (its inner instants); the other work is weighted so that a unit costs about as much.
+inline constexpr int kRolloutNodeUnits = 4;     ///< one rollout node (action input, step, reward), per substep
+inline constexpr int kRowTestUnits = 2;         ///< active-row test of one cut-in sequence (setup)
+inline constexpr int kScanEntriesPerUnit = 4;   ///< entries of a Q / U_f* / argmax scan per unit
+inline constexpr int kItemUnits = 4;            ///< fixed part of every item (row bound, loop set-up)
+inline constexpr int kUnboundedQuota = 1 << 30; ///< a quota above any whole solve (solve_game)
+
+/// Start a time-sliced solve from scene x(t): checks the input (an error leaves the job kIdle
+/// with the status in job.sol) and resets the cursor. Returns kOk or the input error.
+GameStatus game_start(const GameParams& p, const Geometry& g, const GameScene& scene, GameJob& job);
+
+/// True while job holds a started, unfinished solve.
+bool game_running(const GameJob& job);
+
+/// One slice of a started solve: runs items while the next one's bound fits `quota` work units
+/// (the first item always runs, so quota >= game_max_item_units keeps every slice <= quota).
+/// p and g must be those of game_start. Returns the units used; job.phase == kDone when finished.
+int game_run_slice(const GameParams& p, const Geometry& g, GameWorkspace& ws, GameJob& job, int quota);
+
+/// Largest work-unit bound of one item under p (any set, |U_f*| at its maximum).
+int game_max_item_units(const GameParams& p);
 
 /// Action k (clamped to [0, N-1]) of a cut-in sequence of a set.
 Action cutin_sequence_action(SetKind set, int seq, int k);
