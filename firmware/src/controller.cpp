@@ -30,17 +30,68 @@ bool is_game_instant(const Controller& c) {
   return (c.step % static_cast<std::uint32_t>(every)) == 0U;
 }
 
-// Whether this step solves the game for the candidate objects[cand] (see track_cutin).
-bool game_due(const Controller& c, const ControllerInput& in, int cand) {
-  if (cand < 0) { return false; }
-  return is_game_instant(c) || (static_cast<int>(in.objects[cand].id) != c.cutin.id) ||
-         (c.cutin.game.status != game::GameStatus::kOk) || c.cutin.game_pending;
+// The game scene of the candidate objects[cand] as observed now (eqn compact_dynamics): vehicles
+// 2 and 3 are the ego's predecessor other than the cut-in vehicle and the cut-in vehicle's own.
+game::GameScene observed_scene(const Controller& c, const ControllerInput& in, int cand) {
+  const ModelParams& p = c.config.params;
+  const TrackedObject& obj = in.objects[cand];
+  game::GameScene scene{};
+  scene.ego = in.ego;
+  scene.cutin = obj.x;
+  const int ahead_of_ego = find_predecessor(p.geometry, in.ego, in.objects, in.n_objects, cand);
+  const int ahead_of_cutin = find_predecessor(p.geometry, obj.x, in.objects, in.n_objects);
+  if (ahead_of_ego >= 0) { scene.traffic[scene.n_traffic++] = in.objects[ahead_of_ego].x; }
+  if (ahead_of_cutin >= 0 && ahead_of_cutin != ahead_of_ego) {
+    scene.traffic[scene.n_traffic++] = in.objects[ahead_of_cutin].x;
+  }
+  return scene;
 }
 
-// Algorithm lines 4-6 for the candidate at objects[cand]: role estimation, the 2 Hz game (when
-// the step budget leaves room for it after the first solve; else it is deferred to the next step
-// and the newest finished solution is used), role-conditioned predictions and crossing steps.
-void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_allowed, ControllerOutput& out) {
+// The 2 Hz game, time-sliced (docs/game.md, "Time-sliced solve"): at a game instant (or while no
+// solution exists) a solve is released from the scene observed now, unless one is still running
+// (then the release waits for it); each step with room in the budget after the first QP solve
+// runs one slice of at most kGameSliceUnits (before the candidate's first solution, when no second
+// solve can follow the slice unless it finishes the solve: what the step leaves, see
+// game_units_before_first_solution); a finished solve becomes the solution in use, aged from the
+// step its scene was observed. Returns the units of this step's slice (0: none).
+int run_game(Controller& c, const ControllerInput& in, int cand, int first_iterations, ControllerOutput& out) {
+  const ModelParams& p = c.config.params;
+  CutinTracker& tr = c.cutin;
+  const bool game_allowed = game_fits_after(first_iterations);
+  const bool running = game::game_running(tr.job);
+  const bool due = is_game_instant(c) || tr.game.status != game::GameStatus::kOk || tr.game_pending;
+  tr.game_pending = due && (running || !game_allowed);
+  out.game_deferred = (due || running) && !game_allowed;
+  if (!game_allowed || (!due && !running)) { return 0; }
+  ECODRIVE_PROFILE_BEGIN(kGame);
+  if (!running) {
+    tr.job_time_s = in.t_s;
+    tr.job_step = c.step;
+    if (game::game_start(p.game, p.geometry, observed_scene(c, in, cand), tr.job) != game::GameStatus::kOk) {
+      tr.game = tr.job.sol;  // the input error, as a solve would report it
+      tr.game_time_s = in.t_s;
+      tr.game_step = c.step;
+      ECODRIVE_PROFILE_END(kGame);
+      return 0;
+    }
+  }
+  const int quota = (tr.game.status != game::GameStatus::kOk) ? game_units_before_first_solution(first_iterations)
+                                                               : kGameSliceUnits;
+  const int units = game::game_run_slice(p.game, p.geometry, c.game_ws, tr.job, quota);
+  if (tr.job.phase == game::GamePhase::kDone) {
+    tr.game = tr.job.sol;
+    tr.game_time_s = tr.job_time_s;
+    tr.game_step = tr.job_step;
+    tr.job = game::GameJob{};
+  }
+  ECODRIVE_PROFILE_END(kGame);
+  return units;
+}
+
+// Algorithm lines 4-6 for the candidate at objects[cand]: role estimation, the 2 Hz game (a slice
+// when the step budget leaves room for it after a first solve of `first_iterations`; the newest
+// finished solution is used meanwhile), role-conditioned predictions and crossing steps.
+void track_cutin(Controller& c, const ControllerInput& in, int cand, int first_iterations, ControllerOutput& out) {
   const ModelParams& p = c.config.params;
   CutinTracker& tr = c.cutin;
   const TrackedObject& obj = in.objects[cand];
@@ -52,6 +103,8 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
     tr.have_previous = false;
     tr.game = game::GameSolution{};
     tr.game_time_s = 0.0;
+    tr.game_step = 0U;
+    tr.job = game::GameJob{};
     tr.k_cross[0] = -1;
     tr.k_cross[1] = -1;
     tr.game_pending = false;
@@ -73,26 +126,8 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, bool game_a
   ECODRIVE_PROFILE_END(kEstimator);
 
   // The game at its 2 Hz instants (or when no solution exists yet), from the observed scene.
-  const bool due = is_game_instant(c) || tr.game.status != game::GameStatus::kOk || tr.game_pending;
-  tr.game_pending = due && !game_allowed;
-  out.game_deferred = tr.game_pending;
-  if (due && game_allowed) {
-    ECODRIVE_PROFILE_BEGIN(kGame);
-    game::GameScene scene{};
-    scene.ego = in.ego;
-    scene.cutin = obj.x;
-    // Vehicles 2 and 3 of the game: the ego's predecessor other than the cut-in vehicle, and
-    // the cut-in vehicle's own predecessor.
-    const int ahead_of_ego = find_predecessor(p.geometry, in.ego, in.objects, in.n_objects, cand);
-    const int ahead_of_cutin = find_predecessor(p.geometry, obj.x, in.objects, in.n_objects);
-    if (ahead_of_ego >= 0) { scene.traffic[scene.n_traffic++] = in.objects[ahead_of_ego].x; }
-    if (ahead_of_cutin >= 0 && ahead_of_cutin != ahead_of_ego) {
-      scene.traffic[scene.n_traffic++] = in.objects[ahead_of_cutin].x;
-    }
-    static_cast<void>(game::solve_game(p.game, p.geometry, scene, c.game_ws, tr.game));
-    tr.game_time_s = in.t_s;
-    ECODRIVE_PROFILE_END(kGame);
-  }
+  out.game_slice_units = run_game(c, in, cand, first_iterations, out);
+  out.game_age_steps = (tr.game.status == game::GameStatus::kOk) ? static_cast<int>(c.step - tr.game_step) : -1;
   tr.previous = obj.x;
   tr.have_previous = true;
 
@@ -305,6 +340,10 @@ bool controller_init(Controller& c, const ControllerConfig& config) {
   c.safety_overrides = 0U;
   c.step = 0U;
   std::fill(std::begin(c.intruders), std::end(c.intruders), -1);
+  // Every game slice must stay within its budget by construction (step_budget.hpp).
+  if (config.kind == ControllerKind::kCutinAware && game::game_max_item_units(p.game) > kGameSliceUnits) {
+    return false;
+  }
   if (config.kind != ControllerKind::kOvm) {
     if (!mpc_configure(c.mpc, p.mpc, p.powertrain.saturation, p.geometry, config.mpc_delay_steps)) {
       return false;
@@ -316,7 +355,11 @@ bool controller_init(Controller& c, const ControllerConfig& config) {
 }
 
 void controller_suspend_cutin(Controller& c, bool suspended) {
-  if (suspended && !c.cutin_suspended) { c.cutin.have_previous = false; }
+  if (suspended && !c.cutin_suspended) {
+    c.cutin.have_previous = false;
+    c.cutin.job = game::GameJob{};  // a running solve is dropped with the history
+    c.cutin.game_pending = false;
+  }
   c.cutin_suspended = suspended;
 }
 
@@ -411,9 +454,9 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
     bool second = false;
     if (cand >= 0) {
       out.cutin_id = static_cast<int>(in.objects[cand].id);
-      const bool game_allowed = game_fits_after(c.plan_nocutin.qp.iterations);
-      if (game_due(c, in, cand) && game_allowed) { c.qp_pool = qp_iteration_pool(2, true); }
-      track_cutin(c, in, cand, game_allowed, out);
+      track_cutin(c, in, cand, c.plan_nocutin.qp.iterations, out);
+      // The second solve shares what the first solve and this step's game slice leave.
+      c.qp_pool = qp_iteration_pool_with(2, (out.game_slice_units > 0) ? game_slice_bound(out.game_slice_units) : 0U);
       second = solve_with_cutin(c, in, out, a_d);
     } else {
       // No candidate now: keep reporting the last belief about the last candidate.

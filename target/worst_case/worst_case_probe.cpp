@@ -10,9 +10,13 @@
 //   envelope.* the safety envelope's final check (envelope_check) with the predecessor and
 //          kMaxIntruders entering vehicles, every one violated but avoidable (each runs the full
 //          bisection), the longest delay line (kMaxDelaySteps) with commands that change every step;
-//   game.* solve_game (eqn follower_decision_strategy / leader_decision_strategy) on the all-pairs
-//          scenes (ego alongside in the cut-in's lane, docs/game.md) and a scan of ego offsets and
-//          speeds in that lane.
+//   game.* the time-sliced game solve (eqn follower_decision_strategy / leader_decision_strategy)
+//          as the controller runs it (game_run_slice with the quota kGameSliceUnits of
+//          step_budget.hpp), on the all-pairs scenes (ego alongside in the cut-in's lane,
+//          docs/game.md) and a scan of ego offsets and speeds in that lane: per scene the whole
+//          solve, the slices and the largest slice; game.calib.* runs one item per slice on the
+//          all-pairs scene and reports per phase the largest item (instructions, units) and the
+//          largest instructions per unit, from which kGameUnitInstructions is set.
 // Output: "ecodrive-probe: <key>=<unsigned integer>" lines on the semihosting console, read by
 // tools/target/sil_trace_report.py. Exit 0, or ImageExit::kInitFailed if the MPC rejects the
 // paper parameters.
@@ -23,6 +27,7 @@
 #include "ecodrive/mpc.hpp"
 #include "ecodrive/params.hpp"
 #include "ecodrive/safety_envelope.hpp"
+#include "ecodrive/step_budget.hpp"
 #include "ecodrive_target/image.hpp"
 #include "ecodrive_target/profile_target.hpp"
 #include "ecodrive_target/semihosting.hpp"
@@ -32,7 +37,8 @@ namespace ecodrive::target {
 namespace {
 
 MpcController g_mpc{};          // MPC workspace (static: tens of kB)
-game::GameWorkspace g_game{};   // game workspace (static: ~118 kB)
+game::GameWorkspace g_game{};   // game workspace (static: ~77 kB)
+game::GameJob g_job{};          // cursor of the time-sliced solve
 EnvelopeWorkspace g_envelope{};  // safety envelope scratch (static)
 // qp_probe's scene, free road and output (static: together about 8 KB, the image's whole stack).
 MpcTargets g_targets{};
@@ -125,25 +131,88 @@ bool qp_probe(const ModelParams& p, int q, double v0, double gap, double pa, con
   return true;
 }
 
-// One game solve on `scene`; prints its counts under game.<tag>.* and returns the instructions.
-std::uint64_t game_probe(const ModelParams& p, const game::GameScene& scene, const char* tag) noexcept {
-  game::GameSolution sol{};
-  const std::uint64_t t0 = profile_ticks();
-  const game::GameStatus st = game::solve_game(p.game, p.geometry, scene, g_game, sol);
-  const std::uint64_t t1 = profile_ticks();
-  const std::uint64_t instr = ticks_to_instructions(t1 - t0);
+/// Largest figures of the game slices of the probe scenes (game.worst_slice.*).
+struct SliceWorst {
+  std::uint64_t instructions = 0U;  ///< largest slice
+  std::uint64_t units = 0U;         ///< largest slice in work units
+  std::uint64_t slices = 0U;        ///< most slices of one solve
+};
+
+// One time-sliced game solve on `scene` with `quota` units per slice; prints its counts under
+// game.<tag>.* and returns the instructions of the whole solve (all slices).
+std::uint64_t game_probe(const ModelParams& p, const game::GameScene& scene, const char* tag, SliceWorst& worst) noexcept {
+  game::GameJob& job = g_job;
+  const game::GameStatus st = game::game_start(p.game, p.geometry, scene, job);
+  std::uint64_t total = 0U;
+  std::uint64_t max_slice = 0U;
+  std::uint64_t max_units = 0U;
+  while (game::game_running(job)) {  // bounded: every slice runs at least one item
+    const std::uint64_t t0 = profile_ticks();
+    const int units = game::game_run_slice(p.game, p.geometry, g_game, job, kGameSliceUnits);
+    const std::uint64_t t1 = profile_ticks();
+    const std::uint64_t instr = ticks_to_instructions(t1 - t0);
+    total += instr;
+    max_slice = (instr > max_slice) ? instr : max_slice;
+    max_units = (to_u64(units) > max_units) ? to_u64(units) : max_units;
+  }
   char prefix[40] = {};
   std::uint32_t n = 0U;
   for (const char* c = "game."; *c != '\0'; ++c) { prefix[n++] = *c; }
   for (const char* c = tag; (*c != '\0') && (n < 37U); ++c) { prefix[n++] = *c; }
   prefix[n++] = '.';
   prefix[n] = '\0';
-  print_kv(prefix, "instructions", instr);
+  print_kv(prefix, "instructions", total);
+  print_kv(prefix, "slices", to_u64(job.slices));
+  print_kv(prefix, "max_slice_instructions", max_slice);
+  print_kv(prefix, "max_slice_units", max_units);
+  print_kv(prefix, "units", to_u64(job.units));
   print_kv(prefix, "status", static_cast<std::uint64_t>(st));
-  print_kv(prefix, "pair_evaluations", to_u64(sol.pair_evaluations));
-  print_kv(prefix, "leader_pass_evaluations", to_u64(sol.leader_pass_evaluations));
-  print_kv(prefix, "pairs_total", to_u64(sol.pairs_total));
-  return instr;
+  print_kv(prefix, "pair_evaluations", to_u64(job.sol.pair_evaluations));
+  print_kv(prefix, "leader_pass_evaluations", to_u64(job.sol.leader_pass_evaluations));
+  print_kv(prefix, "pairs_total", to_u64(job.sol.pairs_total));
+  worst.instructions = (max_slice > worst.instructions) ? max_slice : worst.instructions;
+  worst.units = (max_units > worst.units) ? max_units : worst.units;
+  worst.slices = (to_u64(job.slices) > worst.slices) ? to_u64(job.slices) : worst.slices;
+  return total;
+}
+
+// Calibration of the work units: one item per slice (quota 1) on `scene`; per phase the largest
+// item's instructions and units and the largest instructions per unit (x1000), and over all
+// items the largest instructions of an item of at most kItemUnits + 8 units (the fixed part).
+void game_calibrate(const ModelParams& p, const game::GameScene& scene) noexcept {
+  constexpr std::uint32_t kPhases = static_cast<std::uint32_t>(game::GamePhase::kDone) + 1U;
+  std::uint64_t max_instr[kPhases] = {};
+  std::uint64_t max_units[kPhases] = {};
+  std::uint64_t max_milli[kPhases] = {};
+  std::uint64_t small_item = 0U;
+  game::GameJob& job = g_job;
+  static_cast<void>(game::game_start(p.game, p.geometry, scene, job));
+  while (game::game_running(job)) {  // bounded: one item per slice
+    const std::uint32_t ph = static_cast<std::uint32_t>(job.phase);
+    const std::uint64_t t0 = profile_ticks();
+    const std::uint64_t units = to_u64(game::game_run_slice(p.game, p.geometry, g_game, job, 1));
+    const std::uint64_t instr = ticks_to_instructions(profile_ticks() - t0);
+    max_instr[ph] = (instr > max_instr[ph]) ? instr : max_instr[ph];
+    max_units[ph] = (units > max_units[ph]) ? units : max_units[ph];
+    const std::uint64_t milli = (units > 0U) ? (instr * 1000U) / units : 0U;
+    max_milli[ph] = (milli > max_milli[ph]) ? milli : max_milli[ph];
+    if (units <= static_cast<std::uint64_t>(game::kItemUnits) + 8U) { small_item = (instr > small_item) ? instr : small_item; }
+  }
+  const char* names[kPhases] = {"idle", "setup", "prefix_masks", "pass1", "leader_select", "leader_pass",
+                                "follower_select", "follower_pass", "follower_finish", "done"};
+  char key[64] = {};
+  for (std::uint32_t ph = 1U; ph + 1U < kPhases; ++ph) {
+    const char* fields[3] = {".max_item_instructions", ".max_item_units", ".max_milli_instructions_per_unit"};
+    const std::uint64_t values[3] = {max_instr[ph], max_units[ph], max_milli[ph]};
+    for (std::uint32_t f = 0U; f < 3U; ++f) {
+      std::uint32_t n = 0U;
+      for (const char* c = names[ph]; (*c != '\0') && (n < 24U); ++c) { key[n++] = *c; }
+      for (const char* c = fields[f]; (*c != '\0') && (n < 62U); ++c) { key[n++] = *c; }
+      key[n] = '\0';
+      print_kv("game.calib.", key, values[f]);
+    }
+  }
+  print_kv("game.calib.", "small_item_instructions", small_item);
 }
 
 // The cut-in scene of table tab:scenario with the ego moved: cut-in at s1 = 30 m, 16 m/s in the
@@ -200,17 +269,18 @@ int image_main() noexcept {
   // Game: the paper scene at t = 0, the two all-pairs scenes of tests/game and bench/bench_game,
   // and a scan of the ego in the cut-in's lane (offset -15..15 m, 12..25 m/s).
   std::uint64_t worst = 0U;
+  SliceWorst slice{};
   const double left = p.game.l_target_m + p.geometry.lane_width_m;
-  worst = game_probe(p, scene_with_ego(p, 0.0, 20.0, p.game.l_target_m), "paper_front_t0");
+  worst = game_probe(p, scene_with_ego(p, 0.0, 20.0, p.game.l_target_m), "paper_front_t0", slice);
   game::GameScene all_pairs{};  // tests/game: ego and cut-in side by side at s = 0 in the cut-in lane
   all_pairs.ego = VehicleState{0.0, 16.0, left};
   all_pairs.cutin = VehicleState{0.0, 16.0, left};
   all_pairs.traffic[0] = VehicleState{100.0, 16.0, p.game.l_target_m};
   all_pairs.traffic[1] = VehicleState{30.0, 16.0, left};
   all_pairs.n_traffic = 2;
-  std::uint64_t c = game_probe(p, all_pairs, "test_all_pairs");
+  std::uint64_t c = game_probe(p, all_pairs, "test_all_pairs", slice);
   worst = (c > worst) ? c : worst;
-  c = game_probe(p, scene_with_ego(p, 30.0, 16.0, left), "bench_all_pairs");
+  c = game_probe(p, scene_with_ego(p, 30.0, 16.0, left), "bench_all_pairs", slice);
   worst = (c > worst) ? c : worst;
   const double offsets[7] = {-15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0};
   const double speeds[3] = {12.0, 20.0, 25.0};
@@ -219,11 +289,17 @@ int image_main() noexcept {
     for (std::uint32_t j = 0U; j < 3U; ++j) {
       tag[5] = static_cast<char>('0' + i);
       tag[6] = static_cast<char>('0' + j);
-      c = game_probe(p, scene_with_ego(p, 30.0 + offsets[i], speeds[j], left), tag);
+      c = game_probe(p, scene_with_ego(p, 30.0 + offsets[i], speeds[j], left), tag, slice);
       worst = (c > worst) ? c : worst;
     }
   }
   print_kv("", "game.worst.instructions", worst);
+  print_kv("", "game.worst_slice.instructions", slice.instructions);
+  print_kv("", "game.worst_slice.units", slice.units);
+  print_kv("", "game.worst.slices", slice.slices);
+  print_kv("", "game.slice_units", to_u64(kGameSliceUnits));
+  print_kv("", "game.max_item_units", to_u64(game::game_max_item_units(p.game)));
+  game_calibrate(p, all_pairs);
   static_cast<void>(envelope_probe(p));
   print_kv("", "budget_ceiling_instructions", kStepInstructionCeiling);
   print_kv("", "budget_aim_instructions", kStepInstructionAim);

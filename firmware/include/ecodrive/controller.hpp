@@ -69,7 +69,9 @@ struct ControllerOutput {
   MpcFallback fallback = MpcFallback::kNone;
   double controller_accel = 0.0;    ///< a_d the controller chose before the safety envelope
   EnvelopeResult envelope{};        ///< the safety envelope's check of this step
-  bool game_deferred = false;       ///< a due game solve was moved to the next step (step budget)
+  bool game_deferred = false;       ///< a due game slice was moved to the next step (step budget)
+  int game_slice_units = 0;         ///< work units of the game slice run in this step (0: none; <= kGameSliceUnits)
+  int game_age_steps = -1;          ///< steps since the scene of the game solution in use was observed (-1: none)
   bool second_solve_yielded = false;  ///< the cut-in solve was not optimal: the first solve's command kept
 };
 
@@ -79,11 +81,15 @@ struct CutinTracker {
   VehicleState previous{};           ///< its state at the previous step
   bool have_previous = false;        ///< previous is from the step before this one
   RoleBelief belief{};               ///< P(sigma | xi(t)) (eqn role_prop_update)
-  game::GameSolution game{};         ///< latest 2 Hz game solve
-  double game_time_s = 0.0;          ///< when `game` was solved
+  game::GameSolution game{};         ///< newest finished 2 Hz game solve
+  double game_time_s = 0.0;          ///< when the scene of `game` was observed
+  std::uint32_t game_step = 0;       ///< control step of that scene (Controller::step)
+  game::GameJob job{};               ///< the running time-sliced solve (one slice per step)
+  double job_time_s = 0.0;           ///< when the scene of `job` was observed
+  std::uint32_t job_step = 0;        ///< control step of that scene
   VehicleState trajectory[2][kMpcHorizon + 1]{};  ///< predicted cut-in states per role
   int k_cross[2] = {-1, -1};         ///< crossing step per role (eqn crossing_step)
-  bool game_pending = false;         ///< a game solve is due but was deferred by the step budget
+  bool game_pending = false;         ///< a release is due but waits (step budget, or a solve still running)
 };
 
 /// The controller's state across steps: configuration, MPC workspace, delay history.

@@ -14,7 +14,7 @@ namespace ecodrive {
 enum class ProfilePart : std::uint8_t {
   kStep = 0,        ///< the whole controller_step
   kEstimator = 1,   ///< role estimator update (eqn role_prop_update)
-  kGame = 2,        ///< leader-follower game of the cut-in vehicle (eqn follower_decision_strategy)
+  kGame = 2,        ///< one slice of the leader-follower game (eqn follower_decision_strategy; game_run_slice)
   kMpcBuild = 3,    ///< MPC data: linear term and bounds of the condensed QP (eqn mpc_discrete)
   kQpSolve0 = 4,    ///< first QP solve of the step
   kQpSolve1 = 5,    ///< second QP solve of the step (e.g. the other role)
