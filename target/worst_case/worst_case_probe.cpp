@@ -136,6 +136,7 @@ struct SliceWorst {
   std::uint64_t instructions = 0U;  ///< largest slice
   std::uint64_t units = 0U;         ///< largest slice in work units
   std::uint64_t slices = 0U;        ///< most slices of one solve
+  std::uint64_t over_model = 0U;    ///< slices above game_slice_bound(their units) (step_budget.hpp)
 };
 
 // One time-sliced game solve on `scene` with `quota` units per slice; prints its counts under
@@ -154,6 +155,7 @@ std::uint64_t game_probe(const ModelParams& p, const game::GameScene& scene, con
     total += instr;
     max_slice = (instr > max_slice) ? instr : max_slice;
     max_units = (to_u64(units) > max_units) ? to_u64(units) : max_units;
+    worst.over_model += (instr > game_slice_bound(units)) ? 1U : 0U;
   }
   char prefix[40] = {};
   std::uint32_t n = 0U;
@@ -297,6 +299,7 @@ int image_main() noexcept {
   print_kv("", "game.worst_slice.instructions", slice.instructions);
   print_kv("", "game.worst_slice.units", slice.units);
   print_kv("", "game.worst.slices", slice.slices);
+  print_kv("", "game.slices_over_model", slice.over_model);
   print_kv("", "game.slice_units", to_u64(kGameSliceUnits));
   print_kv("", "game.max_item_units", to_u64(game::game_max_item_units(p.game)));
   game_calibrate(p, all_pairs);

@@ -83,7 +83,7 @@ TEST(ChanceConstraint, DropsOnlyRolesWhoseTotalProbabilityIsAtMostEta) {
 
 // A game solution of the paper's in-front scene at t = 0 (the leader steers right at once).
 game::GameSolution solved_front_scene(const ModelParams& p) {
-  static game::GameWorkspace ws;  // ~118 kB: static, as on the ECU
+  static game::GameWorkspace ws;  // ~77 kB: static, as on the ECU
   game::GameScene sc{};
   sc.ego = VehicleState{0.0, 20.0, 0.0};
   sc.cutin = VehicleState{30.0, 16.0, 4.0};

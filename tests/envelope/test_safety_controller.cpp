@@ -9,6 +9,7 @@
 #include <string>
 
 #include "ecodrive/controller.hpp"
+#include "ecodrive/step_budget.hpp"
 #include "ecodrive_sil/plant.hpp"
 #include "ecodrive_sil/traffic.hpp"
 
@@ -217,6 +218,66 @@ TEST(SafetyController, FirstSolveNeverYieldsToTheGame) {
   }
   EXPECT_EQ(scenes, 135);
   RecordProperty("game_deferred", deferred);
+}
+
+TEST(SafetyController, GameSlicesKeepTheirBoundAndTheSolutionSaysHowOldItIs) {
+  // The proposed controller on cut-in scenes moving at constant speed (open loop, 40 steps): every
+  // step runs at most one game slice within its bound (kGameSliceUnits; before the candidate's
+  // first solution what the step leaves after the first solve), the solution in use reports its
+  // age, a release waits for a running solve, and the age never exceeds two game periods.
+  const ModelParams p = paper_fit();
+  const int period = game::replan_steps(p.game, p.mpc.dt_s);
+  int multi_slice_solves = 0;
+  int slices = 0;
+  for (double s1 = 0.0; s1 <= 40.0; s1 += 10.0) {
+    for (double v0 = 15.0; v0 <= 25.0; v0 += 5.0) {
+      sil::CutinScenarioConfig sc;
+      sc.cutin_s0 = s1;
+      sc.ego_v0 = v0;
+      const game::GameScene scene = sil::cutin_scenario(p.geometry, p.game, sc);
+      auto c = std::make_unique<Controller>();
+      ControllerConfig cfg;
+      cfg.kind = ControllerKind::kCutinAware;
+      ASSERT_TRUE(controller_init(*c, cfg));
+      int last_age = -1;
+      for (int k = 0; k < 40; ++k) {
+        const double t = 0.1 * k;
+        ControllerInput in{};
+        in.t_s = t;
+        in.ego = VehicleState{scene.ego.s + scene.ego.v * t, scene.ego.v, scene.ego.l};
+        const VehicleState xs[3] = {scene.cutin, scene.traffic[0], scene.traffic[1]};
+        for (int i = 0; i < 3; ++i) {
+          in.objects[in.n_objects++] =
+              TrackedObject{VehicleState{xs[i].s + xs[i].v * t, xs[i].v, xs[i].l}, static_cast<std::uint8_t>(i + 1), true};
+        }
+        ControllerOutput out{};
+        const bool had_solution = last_age >= 0;
+        controller_step(*c, in, out);
+        const std::string what = std::to_string(s1) + " " + std::to_string(v0) + " step " + std::to_string(k);
+        const int bound = had_solution ? kGameSliceUnits : game_units_before_first_solution(out.qp_nocutin.iterations);
+        EXPECT_LE(out.game_slice_units, bound) << what;
+        EXPECT_LE(game_slice_bound(out.game_slice_units), had_solution ? kGameSliceInstructions : kStepInstructionCeiling)
+            << what;
+        slices += (out.game_slice_units > 0) ? 1 : 0;
+        ASSERT_GE(out.cutin_id, 0) << what;
+        if (out.game_age_steps >= 0) {
+          EXPECT_LE(out.game_age_steps, 2 * period) << what;
+          // The age grows by one per step, or a newer solution arrives (never younger than 0).
+          if (last_age >= 0 && out.game_age_steps != last_age + 1) {
+            EXPECT_LT(out.game_age_steps, last_age + 1) << what;
+            multi_slice_solves += (out.game_age_steps > 0) ? 1 : 0;  // finished after its release step
+          }
+        } else {
+          EXPECT_LT(last_age, 0) << what << ": a solution was lost";
+        }
+        last_age = out.game_age_steps;
+      }
+      EXPECT_GE(last_age, 0) << s1 << " " << v0 << ": no solution in 4 s";
+    }
+  }
+  EXPECT_GT(slices, 0);
+  RecordProperty("solves_finished_after_their_release_step", multi_slice_solves);
+  EXPECT_GT(multi_slice_solves, 0);  // some solves do span slices, so the age is exercised
 }
 
 }  // namespace

@@ -7,9 +7,11 @@
 #include <memory>
 #include <random>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "ecodrive/game/game.hpp"
+#include "ecodrive/step_budget.hpp"
 
 namespace ecodrive::game {
 namespace {
@@ -341,7 +343,7 @@ RefSolution brute_force(const GameParams& p, const Geometry& g, const GameScene&
 }
 
 GameWorkspace& workspace() {
-  static GameWorkspace ws;  // ~118 kB: static, as on the ECU
+  static GameWorkspace ws;  // ~77 kB: static, as on the ECU
   return ws;
 }
 
@@ -408,6 +410,82 @@ TEST(GameSolve, PrunedSolveEqualsBruteForceOnRandomScenes) {
     q.collision_substeps = (trial % 4 == 1) ? 5 : 1;
     expect_matches_reference(q, sc, "random");
   }
+}
+
+// Bit equality of two solutions (doubles compared as bits).
+void expect_same_solution(const GameSolution& a, const GameSolution& b, const std::string& what) {
+  EXPECT_EQ(a.status, b.status) << what;
+  EXPECT_EQ(a.cutin_set, b.cutin_set) << what;
+  for (int r = 0; r < 2; ++r) {
+    EXPECT_EQ(a.cutin_seq[r], b.cutin_seq[r]) << what;
+    EXPECT_EQ(a.ego_seq[r], b.ego_seq[r]) << what;
+    EXPECT_EQ(std::memcmp(&a.cutin_value[r], &b.cutin_value[r], sizeof(double)), 0) << what;
+    EXPECT_EQ(std::memcmp(&a.ego_value[r], &b.ego_value[r], sizeof(double)), 0) << what;
+    EXPECT_EQ(a.follower_set_size[r], b.follower_set_size[r]) << what;
+  }
+  EXPECT_EQ(a.pair_evaluations, b.pair_evaluations) << what;
+  EXPECT_EQ(a.leader_pass_evaluations, b.leader_pass_evaluations) << what;
+  EXPECT_EQ(a.pairs_total, b.pairs_total) << what;
+}
+
+TEST(GameSolve, SlicedSolveEqualsOneSolveAndNoSliceExceedsItsQuota) {
+  // The time-sliced solve (game_start + game_run_slice) gives the same solution bit for bit as one
+  // solve, for every quota from the largest item up, and no slice uses more units than its quota.
+  std::mt19937_64 rng(11U);
+  std::uniform_real_distribution<double> us(-25.0, 40.0), uv(8.0, 28.0), ul(0.0, 4.0);
+  const Geometry g{};
+  static GameSolution one{};
+  static GameJob job{};
+  int multi_slice = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    GameScene sc = scenario(us(rng), uv(rng), (trial % 3 == 0) ? 4.0 : ul(rng), uv(rng));
+    sc.n_traffic = trial % 3;
+    sc.ego.l = (trial % 6 == 5) ? 4.0 : 0.0;  // the ego in the cut-in's lane: (almost) all pairs
+    GameParams p{};
+    p.collision_substeps = (trial % 4 == 1) ? 3 : 1;
+    ASSERT_EQ(solve_game(p, g, sc, workspace(), one), GameStatus::kOk);
+    const int max_item = game_max_item_units(p);
+    for (const int quota : {max_item, kGameSliceUnits, 3 * max_item + 7}) {
+      const std::string what = "trial " + std::to_string(trial) + " quota " + std::to_string(quota);
+      ASSERT_EQ(game_start(p, g, sc, job), GameStatus::kOk);
+      int slices = 0;
+      int units = 0;
+      while (game_running(job) && slices < 100000) {
+        const int used = game_run_slice(p, g, workspace(), job, quota);
+        EXPECT_LE(used, quota) << what << " slice " << slices;
+        EXPECT_GT(used, 0) << what;
+        units += used;
+        ++slices;
+      }
+      ASSERT_EQ(job.phase, GamePhase::kDone) << what;
+      EXPECT_EQ(job.slices, slices) << what;
+      EXPECT_EQ(job.units, units) << what;
+      multi_slice += (slices > 1) ? 1 : 0;
+      expect_same_solution(job.sol, one, what);
+    }
+  }
+  EXPECT_GT(multi_slice, 24);  // the quotas do split solves
+}
+
+TEST(GameSolve, SliceOfAnIdleOrFinishedJobDoesNothingAndBadInputIsNamed) {
+  const GameParams p{};
+  const Geometry g{};
+  static GameJob job{};
+  EXPECT_FALSE(game_running(job));
+  EXPECT_EQ(game_run_slice(p, g, workspace(), job, kGameSliceUnits), 0);
+  GameScene bad = scenario(30.0, 16.0, 4.0, 20.0);
+  bad.cutin.v = std::nan("");
+  EXPECT_EQ(game_start(p, g, bad, job), GameStatus::kInvalidScene);
+  EXPECT_EQ(job.sol.status, GameStatus::kInvalidScene);
+  EXPECT_FALSE(game_running(job));
+  EXPECT_EQ(game_run_slice(p, g, workspace(), job, kGameSliceUnits), 0);
+  ASSERT_EQ(game_start(p, g, scenario(30.0, 16.0, 4.0, 20.0), job), GameStatus::kOk);
+  EXPECT_TRUE(game_running(job));
+  EXPECT_GT(game_run_slice(p, g, workspace(), job, kUnboundedQuota), 0);
+  EXPECT_EQ(job.phase, GamePhase::kDone);
+  EXPECT_EQ(game_run_slice(p, g, workspace(), job, kGameSliceUnits), 0);
+  // The paper's game fits a slice item by item (controller_init checks the same).
+  EXPECT_LE(game_max_item_units(p), kGameSliceUnits);
 }
 
 TEST(GameSolve, PruningSkipsPairsThatCannotInteract) {

@@ -6,7 +6,7 @@ Reads the per-trace results of run_sil_trace_checks.sh (<runs>/<name>.status, .p
 log of the worst-case probe image (target/worst_case/worst_case_probe.cpp), and writes into --out:
   report.md  max / p99 / median instructions per step and per part over the paper runs, the
              randomized suite and both; bit equality; the worst-case bound
-             game_worst + 2 x qp_at_cap + rest against the budget of image.hpp, and the QP
+             game_slice + 2 x qp_at_cap + rest against the budget of image.hpp, and the QP
              iteration cap that would make it hold;
   steps.csv  one row per trace step: instructions per part and rest = step - game - QP solves - envelope;
   parts.csv  the per-part statistics of report.md.
@@ -174,21 +174,26 @@ def main():
     if "game.worst.instructions" in probe and "qp.q0.at_cap.instructions" in probe:
         q0, q6 = qp_figures(probe, 0), qp_figures(probe, 6)
         game_worst = probe["game.worst.instructions"]
+        game_slice = probe.get("game.worst_slice.instructions", game_worst)
         rest_max = max(rest["paper"] + rest["random"])
         envelope_worst = max(probe.get("envelope.instructions", 0), envelope_traces_max)
-        bound = game_worst + 2 * q0["at_cap"] + rest_max + envelope_worst
+        bound = game_slice + 2 * q0["at_cap"] + rest_max + envelope_worst
 
         def cap_for(budget, game):
             room = (budget - game - rest_max - envelope_worst) / 2 - q0["first"]
             return int(room // q0["slope"]) if room > 0 else None
-        wc = {"q0": q0, "q6": q6, "game_worst": game_worst, "rest_max": rest_max, "bound": bound,
+        wc = {"q0": q0, "q6": q6, "game_worst": game_worst, "game_slice": game_slice,
+              "game_slices": probe.get("game.worst.slices", 1), "rest_max": rest_max, "bound": bound,
               "envelope_worst": envelope_worst,
-              "cap_ceiling": cap_for(ceiling, game_worst), "cap_aim": cap_for(aim, game_worst),
+              "cap_ceiling": cap_for(ceiling, game_slice), "cap_aim": cap_for(aim, game_slice),
               "cap_ceiling_nogame": cap_for(ceiling, 0), "cap_aim_nogame": cap_for(aim, 0),
               "game_scenes": sorted(((v, k[5:-13]) for k, v in probe.items()
-                                     if k.startswith("game.") and k.endswith(".instructions") and k != "game.worst.instructions"),
+                                     if k.startswith("game.") and k.endswith(".instructions")
+                                     and k not in ("game.worst.instructions", "game.worst_slice.instructions")),
                                     reverse=True),
-              "pairs": {k[5:-17]: v for k, v in probe.items() if k.endswith(".pair_evaluations")}}
+              "pairs": {k[5:-17]: v for k, v in probe.items() if k.endswith(".pair_evaluations")},
+              "slices": {k[5:-7]: v for k, v in probe.items() if k.startswith("game.") and k.endswith(".slices")},
+              "max_slice": {k[5:-23]: v for k, v in probe.items() if k.endswith(".max_slice_instructions")}}
 
     # The budget constants of firmware/include/ecodrive/step_budget.hpp must bound what the probe
     # and the traces measured, or the QP iteration pool does not hold the ceiling by construction.
@@ -199,7 +204,7 @@ def main():
         for name, value in re.findall(r'constexpr std::uint64_t (k\w+) = (\d+)U;', fh.read()):
             budget[name] = int(value)
     if wc:
-        for what, measured, name in (("game worst case", wc["game_worst"], "kGameWorstInstructions"),
+        for what, measured, name in (("game slice worst case", wc["game_slice"], "kGameSliceInstructions"),
                                      ("QP first pass", wc["q0"]["first"], "kQpSolveFixedInstructions"),
                                      ("QP per iteration", int(wc["q0"]["slope"]), "kQpIterationInstructions"),
                                      ("rest of the step", wc["rest_max"], "kStepRestInstructions"),
@@ -209,9 +214,13 @@ def main():
             elif measured > budget[name]:
                 failures.append(f"{what} measured {measured} > {name} = {budget[name]} (step_budget.hpp)")
 
+    if wc and probe.get("game.slices_over_model", 0) > 0:
+        failures.append(f"{probe['game.slices_over_model']} game slices above game_slice_bound(units) "
+                        "(kGameSliceFixedInstructions + units x kGameUnitInstructions, step_budget.hpp)")
+
     def pool(solves, with_game):
         fixed = budget["kStepRestInstructions"] + budget["kEnvelopeInstructions"] + \
-            (budget["kGameWorstInstructions"] if with_game else 0) + solves * budget["kQpSolveFixedInstructions"]
+            (budget["kGameSliceInstructions"] if with_game else 0) + solves * budget["kQpSolveFixedInstructions"]
         return max(0, (budget["kStepInstructionCeiling"] - fixed) // budget["kQpIterationInstructions"])
 
     md = []
@@ -257,11 +266,15 @@ def main():
         md.append("| cap sweep q = 0: iterations | instructions |\n|---|---|")
         for it, ins in q0["points"]:
             md.append(f"| {it} | {fmt(ins)} |")
-        md.append("\nGame (`solve_game`, paper parameters), most expensive scenes:\n")
-        md.append("| scene | instructions | pair evaluations |\n|---|---|---|")
+        md.append("\nGame (time-sliced `game_run_slice`, quota kGameSliceUnits, paper parameters), most "
+                  "expensive scenes:\n")
+        md.append("| scene | instructions (all slices) | slices | largest slice | pair evaluations |\n|---|---|---|---|---|")
         for v, k in wc["game_scenes"][:6]:
-            md.append(f"| {scene_text(k)} | {fmt(v)} | {fmt(wc['pairs'].get(k, 0))} |")
-        md.append(f"\n**Bound: game_worst {fmt(wc['game_worst'])} + 2 x qp_at_cap {fmt(q0['at_cap'])} + rest "
+            md.append(f"| {scene_text(k)} | {fmt(v)} | {wc['slices'].get(k, 1)} | {fmt(wc['max_slice'].get(k, v))} | "
+                      f"{fmt(wc['pairs'].get(k, 0))} |")
+        md.append(f"\nWhole solve at most {fmt(wc['game_worst'])} instructions in at most {wc['game_slices']} slices; "
+                  f"largest slice {fmt(wc['game_slice'])}.")
+        md.append(f"\n**Bound: game slice {fmt(wc['game_slice'])} + 2 x qp_at_cap {fmt(q0['at_cap'])} + rest "
                   f"{fmt(wc['rest_max'])} (max over all trace steps) + envelope {fmt(wc['envelope_worst'])} "
                   f"= {fmt(wc['bound'])}** against the ceiling "
                   f"{fmt(ceiling)} ({'holds' if wc['bound'] <= ceiling else 'does NOT hold'}) and the aim "
@@ -274,16 +287,16 @@ def main():
                   f"(own time slot): ceiling {cap_text(wc['cap_ceiling_nogame'])}, aim {cap_text(wc['cap_aim_nogame'])}.\n")
         md.append("## Step budget by construction (firmware/include/ecodrive/step_budget.hpp)\n")
         md.append("Constants vs measured: " + ", ".join(
-            f"{n} = {fmt(budget.get(n, 0))}" for n in ("kGameWorstInstructions", "kQpSolveFixedInstructions",
+            f"{n} = {fmt(budget.get(n, 0))}" for n in ("kGameSliceInstructions", "kQpSolveFixedInstructions",
                                                        "kQpIterationInstructions", "kStepRestInstructions",
                                                        "kEnvelopeInstructions")) +
-            f" (measured {fmt(wc['game_worst'])}, {fmt(q0['first'])}, {fmt(int(q0['slope']))}, {fmt(wc['rest_max'])}, "
+            f" (measured {fmt(wc['game_slice'])}, {fmt(q0['first'])}, {fmt(int(q0['slope']))}, {fmt(wc['rest_max'])}, "
             f"{fmt(wc['envelope_worst'])}).\n")
         md.append("| step | QP solves | iteration pool | bound |\n|---|---|---|---|")
         for label, solves, game in (("baseline", 1, False), ("proposed, no game", 2, False), ("proposed, game", 2, True)):
             it = min(pool(solves, game), q0["cap"]) if solves == 1 else pool(solves, game)
             bound = (budget["kStepRestInstructions"] + budget["kEnvelopeInstructions"] +
-                     (budget["kGameWorstInstructions"] if game else 0) +
+                     (budget["kGameSliceInstructions"] if game else 0) +
                      solves * budget["kQpSolveFixedInstructions"] + it * budget["kQpIterationInstructions"])
             md.append(f"| {label} | {solves} | {it} | {fmt(bound)} ({'holds' if bound <= ceiling else 'does NOT hold'}) |")
         md.append("")
@@ -307,7 +320,7 @@ def main():
     print(f"sil_trace_report: worst step without a game solve: {worst_nogame[0]} ({worst_nogame[1]} step "
           f"{worst_nogame[2]}); steps over the ceiling: {steps_over} ({steps_over_game} with a game solve)")
     if wc:
-        print(f"sil_trace_report: bound game_worst {wc['game_worst']} + 2 x qp_at_cap {wc['q0']['at_cap']} "
+        print(f"sil_trace_report: bound game_slice {wc['game_slice']} + 2 x qp_at_cap {wc['q0']['at_cap']} "
               f"+ rest {wc['rest_max']} = {wc['bound']} (ceiling {ceiling}, aim {aim}); "
               f"cap for the ceiling: {wc['cap_ceiling']}, without the game: {wc['cap_ceiling_nogame']}")
     print(f"sil_trace_report: report {report}, {os.path.join(args.out, 'steps.csv')}, {os.path.join(args.out, 'parts.csv')}")
