@@ -75,8 +75,8 @@ int run_game(Controller& c, const ControllerInput& in, int cand, int first_itera
       return 0;
     }
   }
-  const int quota = (tr.game.status != game::GameStatus::kOk) ? game_units_before_first_solution(first_iterations)
-                                                               : kGameSliceUnits;
+  const int quota =
+      (tr.game.status != game::GameStatus::kOk) ? game_units_before_first_solution(first_iterations) : kGameSliceUnits;
   const int units = game::game_run_slice(p.game, p.geometry, c.game_ws, tr.job, quota);
   if (tr.job.phase == game::GamePhase::kDone) {
     tr.game = tr.job.sol;
@@ -117,8 +117,8 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, int first_i
   if (tr.have_previous && tr.game.status == game::GameStatus::kOk) {
     VehicleState predicted[kHypotheses];
     for (const game::Role r : kRoles) {
-      predicted[game::role_index(r)] = game::step_with_action(
-          p.game, p.geometry, game::cutin_action(tr.game, r, 0), tr.previous, p.mpc.dt_s);
+      predicted[game::role_index(r)] =
+          game::step_with_action(p.game, p.geometry, game::cutin_action(tr.game, r, 0), tr.previous, p.mpc.dt_s);
     }
     predicted[kStaysIndex] = stays_prediction(tr.previous, p.mpc.dt_s);
     static_cast<void>(belief_update(tr.belief, p.estimator, obj.x, predicted));
@@ -306,8 +306,7 @@ bool solve_with_cutin(Controller& c, const ControllerInput& in, ControllerOutput
 
 }  // namespace
 
-int find_predecessor(const Geometry& g, const VehicleState& self, const TrackedObject* objects, int n,
-                     int exclude) {
+int find_predecessor(const Geometry& g, const VehicleState& self, const TrackedObject* objects, int n, int exclude) {
   int best = -1;
   double best_gap = 0.0;
   for (int i = 0; i < n; ++i) {
@@ -330,9 +329,7 @@ bool controller_init(Controller& c, const ControllerConfig& config) {
   c.cutin = CutinTracker{};
   c.cutin_suspended = false;
   const ModelParams& p = config.params;
-  if (config.mpc_delay_steps < 0 || config.mpc_delay_steps > static_cast<int>(kMaxDelaySteps)) {
-    return false;
-  }
+  if (config.mpc_delay_steps < 0 || config.mpc_delay_steps > static_cast<int>(kMaxDelaySteps)) { return false; }
   // Before t = 0 the powertrain holds u = rho(v0), i.e. a_d = 0 (docs/parameters.md).
   if (!c.past_accel.reset(static_cast<std::size_t>(config.mpc_delay_steps), 0.0)) { return false; }
   if (!c.powertrain_accel.reset(delay_steps(p.powertrain.delay_s, p.mpc.dt_s), 0.0)) { return false; }
@@ -345,9 +342,7 @@ bool controller_init(Controller& c, const ControllerConfig& config) {
     return false;
   }
   if (config.kind != ControllerKind::kOvm) {
-    if (!mpc_configure(c.mpc, p.mpc, p.powertrain.saturation, p.geometry, config.mpc_delay_steps)) {
-      return false;
-    }
+    if (!mpc_configure(c.mpc, p.mpc, p.powertrain.saturation, p.geometry, config.mpc_delay_steps)) { return false; }
   }
   if (belief_reset(c.cutin.belief, p.estimator) != EstimatorStatus::kOk) { return false; }
   c.ready = true;
@@ -411,9 +406,9 @@ void controller_step(Controller& c, const ControllerInput& in, ControllerOutput&
     out.fallback = MpcFallback::kNotConfigured;
   } else if (c.config.kind == ControllerKind::kOvm) {
     // OVM baseline (eqn OVM); with nobody ahead it drives towards v_max.
-    a_d = (pred >= 0) ? ovm_accel(p.ovm, in.objects[pred].x.s - in.ego.s - p.geometry.length_m, in.ego.v,
-                                  in.objects[pred].x.v)
-                      : ovm_free_road_accel(p.ovm, in.ego.v);
+    a_d = (pred >= 0)
+              ? ovm_accel(p.ovm, in.objects[pred].x.s - in.ego.s - p.geometry.length_m, in.ego.v, in.objects[pred].x.v)
+              : ovm_free_road_accel(p.ovm, in.ego.v);
     out.mode = ControlMode::kOvm;
   } else {
     // Algorithm lines 2-3: MPC on the prediction of the current predecessor (eqn

@@ -41,16 +41,16 @@ GameStatus check_scene(const GameScene& sc) {
 struct Context {
   const GameParams* p;
   const Geometry* g;
-  double discount[kHorizon];   // lambda^k
-  double coll_value[32];       // -omega1 sum_{k in mask} lambda^k
-  double head_value[32];       // -omega2 sum_{k in mask} lambda^k
+  double discount[kHorizon];                    // lambda^k
+  double coll_value[32];                        // -omega1 sum_{k in mask} lambda^k
+  double head_value[32];                        // -omega2 sum_{k in mask} lambda^k
   VehicleState traffic[kHorizon][kMaxTraffic];  // vehicles 2, 3 after step k
   VehicleState traffic0[kMaxTraffic];           // vehicles 2, 3 now
   int n_traffic;
-  int sub;                                      // collision_substeps
-  double L;                                     // L_veh
-  double W;                                     // W_veh
-  double tau;                                   // tau_desired
+  int sub;     // collision_substeps
+  double L;    // L_veh
+  double W;    // W_veh
+  double tau;  // tau_desired
 };
 
 void make_context(Context& c, const GameParams& p, const Geometry& g, const GameScene& sc) {
@@ -94,8 +94,8 @@ bool overlap(const Geometry& g, const VehicleState& a, const VehicleState& b) {
 
 /// Box overlap at the inner instants j dt / sub (j = 1 .. sub-1) of a game step that starts at
 /// a0, b0 with inputs ua, ub (the end of the step is checked by overlap()).
-bool overlap_within(const Context& c, const VehicleState& a0, const VehicleInput& ua,
-                    const VehicleState& b0, const VehicleInput& ub) {
+bool overlap_within(const Context& c, const VehicleState& a0, const VehicleInput& ua, const VehicleState& b0,
+                    const VehicleInput& ub) {
   for (int j = 1; j < c.sub; ++j) {
     const double h = c.p->dt_s * static_cast<double>(j) / static_cast<double>(c.sub);
     if (overlap(*c.g, kinematics_step(a0, ua, h), kinematics_step(b0, ub, h))) { return true; }
@@ -137,9 +137,8 @@ void rollout(const Context& c, const Table& t, const VehicleState& x0, PlayerNod
         coll = overlap_within(c, xp, u, t0, VehicleInput{0.0, 0.0});
       }
     }
-    const double r = -p.omega[0] * (coll ? 1.0 : 0.0) - p.omega[1] * (head ? 1.0 : 0.0) +
-                     p.omega[2] * x.s + p.omega[3] * (x.v - p.v_max) / p.v_max -
-                     p.omega[4] * absd(x.l - p.l_target_m) -
+    const double r = -p.omega[0] * (coll ? 1.0 : 0.0) - p.omega[1] * (head ? 1.0 : 0.0) + p.omega[2] * x.s +
+                     p.omega[3] * (x.v - p.v_max) / p.v_max - p.omega[4] * absd(x.l - p.l_target_m) -
                      p.omega[5] * std::sqrt(u.a * u.a + u.v_l * u.v_l);
     nodes.x[n] = x;
     nodes.reward[n] = nodes.reward[par] + c.discount[k] * r;
@@ -200,7 +199,7 @@ void ego_bounds(const Context& c, GameWorkspace& ws) {
         if (with_prev) { include(b, ws.ego.x[(k == 0) ? 0 : kEgoTable.path[q][k - 1]]); }
       } else {
         int ch = n + 1;
-        while (ch < kEgoTable.skip[n]) {  // children of n; each iteration advances ch
+        while (ch < kEgoTable.skip[n]) {          // children of n; each iteration advances ch
           if (kEgoTable.depth[ch] == kHorizon) {  // a leaf: k == d == N - 1
             include(b, ws.ego.x[ch]);
             if (with_prev) { include(b, ws.ego.x[n]); }
@@ -263,7 +262,7 @@ inline int first_interaction(const GameWorkspace& ws, const RowBound& r, int n) 
   const EgoBound* b = ego_bound_row(ws, n);
   for (int k = k0; k < kHorizon; ++k) {
     const EgoBound& bk = b[k - k0];
-    if (r.l_hi[k] >= bk.l_lo_w && r.l_lo[k] <= bk.l_hi_w &&  // lateral
+    if (r.l_hi[k] >= bk.l_lo_w && r.l_lo[k] <= bk.l_hi_w &&             // lateral
         bk.s_hi >= r.s_lo_l[k] - bk.v_tau && bk.s_lo <= r.s_hi_w[k]) {  // longitudinal
       return k;
     }
@@ -276,8 +275,7 @@ inline int first_interaction(const GameWorkspace& ws, const RowBound& r, int n) 
 /// ds = s_c - s_e the ego's headway ds - L_veh is >= 0 exactly when ds >= L_veh, the cut-in's
 /// when -ds >= L_veh, and the box overlap needs neither, so at most one bit is set.
 /// vc_tau = v_c tau_desired of xc.
-inline unsigned end_bits(const Context& c, const VehicleState& xc, double vc_tau, const VehicleState& xe,
-                         unsigned k) {
+inline unsigned end_bits(const Context& c, const VehicleState& xc, double vc_tau, const VehicleState& xe, unsigned k) {
   const double dl = absd(xc.l - xe.l);
   if (!(dl <= c.W)) { return 0U; }
   const double ds = xc.s - xe.s;
@@ -326,10 +324,9 @@ int fill_prefix_node(const Context& c, GameWorkspace& ws, const Table& ct, int i
   const int e_begin = kEgoTable.level_begin[d];
   const unsigned k = static_cast<unsigned>(d - 1);
   std::uint16_t* row = &ws.prefix_mask[prefix_mask_offset(ct, kEgoTable, d) + static_cast<int>(ct.level[cn]) * ne];
-  const std::uint16_t* prow =
-      (d == 1) ? nullptr
-               : &ws.prefix_mask[prefix_mask_offset(ct, kEgoTable, d - 1) +
-                                 static_cast<int>(ct.level[ct.parent[cn]]) * ne_par];
+  const std::uint16_t* prow = (d == 1) ? nullptr
+                                       : &ws.prefix_mask[prefix_mask_offset(ct, kEgoTable, d - 1) +
+                                                         static_cast<int>(ct.level[ct.parent[cn]]) * ne_par];
   const VehicleState xc = ws.cut.x[cn];
   const double vc_tau = xc.v * c.tau;
   for (int j = 0; j < ne; ++j) {
@@ -353,8 +350,8 @@ const std::uint16_t* prefix_row(const GameWorkspace& ws, const Table& ct, int ci
 /// Pairwise terms of the leaf pair (cut-in sequence ci with prefix row m4row, ego sequence e)
 /// as a bit mask (layout kPair*Shift): the depth N-1 parent pair's mask | the last step's bits.
 template <class Table>
-unsigned pair_mask(const Context& c, const GameWorkspace& ws, const Table& ct, const std::uint16_t* m4row,
-                   int ci, int e) {
+unsigned pair_mask(const Context& c, const GameWorkspace& ws, const Table& ct, const std::uint16_t* m4row, int ci,
+                   int e) {
   const unsigned m4 = m4row[kEgoTable.level[kEgoTable.path[e][kHorizon - 2]]];
   return m4 | step_bits(c, ws, ct, ct.path[ci][kHorizon - 1], kEgoTable.path[e][kHorizon - 1], kLast);
 }
@@ -380,8 +377,7 @@ int evaluation_units(const Context& c) { return c.sub; }
 /// every cut-in sequence.
 template <class Table>
 int setup_units(const Context& c) {
-  return (Table::kNodes + kEgoNodes) * kRolloutNodeUnits * c.sub + kEgoBoundEntries +
-         Table::kSequences * kRowTestUnits;
+  return (Table::kNodes + kEgoNodes) * kRolloutNodeUnits * c.sub + kEgoBoundEntries + Table::kSequences * kRowTestUnits;
 }
 
 /// Work units of a scan over n per-sequence values (Q_f, U_f*, argmax).
@@ -429,8 +425,8 @@ void pass1_row(const Context& c, GameWorkspace& ws, const Table& ct, int ci, int
     const unsigned m4 = m4row[kEgoTable.level[n]];
     const int end = kEgoTable.skip[n];
     for (int leaf = n + 1; leaf < end; ++leaf) {
-      const unsigned m = m4 | (kSubsteps ? step_bits(c, ws, ct, cleaf, leaf, kLast)
-                                         : end_bits(c, xc, vc_tau, ws.ego.x[leaf], kLast));
+      const unsigned m =
+          m4 | (kSubsteps ? step_bits(c, ws, ct, cleaf, leaf, kLast) : end_bits(c, xc, vc_tau, ws.ego.x[leaf], kLast));
       if (m != 0U) {
         const unsigned coll = (m >> kPairCollShift) & kStepBits;
         if (m != last) {
@@ -770,8 +766,8 @@ int game_run_slice(const GameParams& p, const Geometry& g, GameWorkspace& ws, Ga
   return used;
 }
 
-GameStatus solve_game(const GameParams& p, const Geometry& g, const GameScene& scene,
-                      GameWorkspace& ws, GameSolution& sol) {
+GameStatus solve_game(const GameParams& p, const Geometry& g, const GameScene& scene, GameWorkspace& ws,
+                      GameSolution& sol) {
   GameJob job{};
   const GameStatus st = game_start(p, g, scene, job);
   if (st == GameStatus::kOk) {
@@ -785,9 +781,9 @@ GameStatus solve_game(const GameParams& p, const Geometry& g, const GameScene& s
 
 int replan_steps(const GameParams& p, double dt_s) {
   const double r = p.replan_period_s / dt_s;
-  if (!(r >= 1.5)) { return 1; }        // also NaN: every step
+  if (!(r >= 1.5)) { return 1; }         // also NaN: every step
   if (!(r < 1.0e6)) { return 1000000; }  // beyond any run: the first step only
-  return static_cast<int>(r + 0.5);  // NOLINT(bugprone-incorrect-roundings): r >= 1.5 > 0, see above
+  return static_cast<int>(r + 0.5);      // NOLINT(bugprone-incorrect-roundings): r >= 1.5 > 0, see above
 }
 
 int steering_steps(const GameParams& p, const Geometry& g, double d) {

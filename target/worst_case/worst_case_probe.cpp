@@ -36,9 +36,9 @@
 namespace ecodrive::target {
 namespace {
 
-MpcController g_mpc{};          // MPC workspace (static: tens of kB)
-game::GameWorkspace g_game{};   // game workspace (static: ~77 kB)
-game::GameJob g_job{};          // cursor of the time-sliced solve
+MpcController g_mpc{};           // MPC workspace (static: tens of kB)
+game::GameWorkspace g_game{};    // game workspace (static: ~77 kB)
+game::GameJob g_job{};           // cursor of the time-sliced solve
 EnvelopeWorkspace g_envelope{};  // safety envelope scratch (static)
 // qp_probe's scene, free road and output (static: together about 8 KB, the image's whole stack).
 MpcTargets g_targets{};
@@ -141,7 +141,8 @@ struct SliceWorst {
 
 // One time-sliced game solve on `scene` with `quota` units per slice; prints its counts under
 // game.<tag>.* and returns the instructions of the whole solve (all slices).
-std::uint64_t game_probe(const ModelParams& p, const game::GameScene& scene, const char* tag, SliceWorst& worst) noexcept {
+std::uint64_t game_probe(const ModelParams& p, const game::GameScene& scene, const char* tag,
+                         SliceWorst& worst) noexcept {
   game::GameJob& job = g_job;
   const game::GameStatus st = game::game_start(p.game, p.geometry, scene, job);
   std::uint64_t total = 0U;
@@ -198,10 +199,12 @@ void game_calibrate(const ModelParams& p, const game::GameScene& scene) noexcept
     max_units[ph] = (units > max_units[ph]) ? units : max_units[ph];
     const std::uint64_t milli = (units > 0U) ? (instr * 1000U) / units : 0U;
     max_milli[ph] = (milli > max_milli[ph]) ? milli : max_milli[ph];
-    if (units <= static_cast<std::uint64_t>(game::kItemUnits) + 8U) { small_item = (instr > small_item) ? instr : small_item; }
+    if (units <= static_cast<std::uint64_t>(game::kItemUnits) + 8U) {
+      small_item = (instr > small_item) ? instr : small_item;
+    }
   }
-  const char* names[kPhases] = {"idle", "setup", "prefix_masks", "pass1", "leader_select", "leader_pass",
-                                "follower_select", "follower_pass", "follower_finish", "done"};
+  const char* names[kPhases] = {"idle",        "setup",           "prefix_masks",  "pass1",           "leader_select",
+                                "leader_pass", "follower_select", "follower_pass", "follower_finish", "done"};
   char key[64] = {};
   for (std::uint32_t ph = 1U; ph + 1U < kPhases; ++ph) {
     const char* fields[3] = {".max_item_instructions", ".max_item_units", ".max_milli_instructions_per_unit"};
@@ -242,7 +245,8 @@ std::uint64_t envelope_probe(const ModelParams& p) noexcept {
   TrackedObject objects[1 + kMaxIntruders]{};
   ObjectMotion motion[1 + kMaxIntruders]{};
   for (std::uint32_t i = 0U; i < 1U + static_cast<std::uint32_t>(kMaxIntruders); ++i) {
-    objects[i] = TrackedObject{VehicleState{68.5 + p.geometry.length_m, 0.0, 0.0}, static_cast<std::uint8_t>(i + 1U), true};
+    objects[i] =
+        TrackedObject{VehicleState{68.5 + p.geometry.length_m, 0.0, 0.0}, static_cast<std::uint8_t>(i + 1U), true};
     motion[i].t_enter_s = 0.0;
   }
   const std::uint64_t t0 = profile_ticks();

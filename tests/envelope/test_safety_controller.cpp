@@ -247,8 +247,8 @@ TEST(SafetyController, GameSlicesKeepTheirBoundAndTheSolutionSaysHowOldItIs) {
         in.ego = VehicleState{scene.ego.s + scene.ego.v * t, scene.ego.v, scene.ego.l};
         const VehicleState xs[3] = {scene.cutin, scene.traffic[0], scene.traffic[1]};
         for (int i = 0; i < 3; ++i) {
-          in.objects[in.n_objects++] =
-              TrackedObject{VehicleState{xs[i].s + xs[i].v * t, xs[i].v, xs[i].l}, static_cast<std::uint8_t>(i + 1), true};
+          in.objects[in.n_objects++] = TrackedObject{VehicleState{xs[i].s + xs[i].v * t, xs[i].v, xs[i].l},
+                                                     static_cast<std::uint8_t>(i + 1), true};
         }
         ControllerOutput out{};
         const bool had_solution = last_age >= 0;
@@ -256,7 +256,8 @@ TEST(SafetyController, GameSlicesKeepTheirBoundAndTheSolutionSaysHowOldItIs) {
         const std::string what = std::to_string(s1) + " " + std::to_string(v0) + " step " + std::to_string(k);
         const int bound = had_solution ? kGameSliceUnits : game_units_before_first_solution(out.qp_nocutin.iterations);
         EXPECT_LE(out.game_slice_units, bound) << what;
-        EXPECT_LE(game_slice_bound(out.game_slice_units), had_solution ? kGameSliceInstructions : kStepInstructionCeiling)
+        EXPECT_LE(game_slice_bound(out.game_slice_units),
+                  had_solution ? kGameSliceInstructions : kStepInstructionCeiling)
             << what;
         slices += (out.game_slice_units > 0) ? 1 : 0;
         if (out.cutin_id < 0) { break; }  // the scene has moved on: no candidate any more

@@ -89,7 +89,7 @@ TEST(GameSequences, BetweenLanesSetFollowsTheRemainingLateralDistance) {
   EXPECT_EQ(cutin_set_at(p, g, 2.0), SetKind::kCutinBetweenR1A1);  // exactly one step either way
   EXPECT_EQ(cutin_set_at(p, g, 1.5), SetKind::kCutinBetweenR1A2);  // 1.5 to go, 2.5 back
   EXPECT_EQ(cutin_set_at(p, g, 1.0), SetKind::kCutinBetweenR1A2);
-  EXPECT_EQ(cutin_set_at(p, g, 0.9), SetKind::kCutinOwnLane);      // the cut-in is done (< 1 m)
+  EXPECT_EQ(cutin_set_at(p, g, 0.9), SetKind::kCutinOwnLane);  // the cut-in is done (< 1 m)
 }
 
 TEST(GameSequences, GroupsHoldTheirActionsInLexicographicOrder) {
@@ -208,8 +208,7 @@ Traj roll(const GameParams& p, const Geometry& g, const std::uint8_t* acts, Vehi
   return t;
 }
 
-double ref_reward(const GameParams& p, const Geometry& g, const Traj& self, const Traj& other,
-                  const GameScene& sc) {
+double ref_reward(const GameParams& p, const Geometry& g, const Traj& self, const Traj& other, const GameScene& sc) {
   double total = 0.0;
   double disc = 1.0;
   for (int k = 0; k < kHorizon; ++k) {
@@ -248,7 +247,11 @@ double ref_reward(const GameParams& p, const Geometry& g, const Traj& self, cons
       }
     }
     const double r2 = (has_p && best_h < x.v * p.tau_desired_s) ? -1.0 : 0.0;
-    const double r[6] = {r1, r2, x.s, (x.v - p.v_max) / p.v_max, -std::fabs(x.l - p.l_target_m),
+    const double r[6] = {r1,
+                         r2,
+                         x.s,
+                         (x.v - p.v_max) / p.v_max,
+                         -std::fabs(x.l - p.l_target_m),
                          -std::hypot(self.u[k].a, self.u[k].v_l)};
     double R = 0.0;
     for (int i = 0; i < 6; ++i) { R += p.omega[i] * r[i]; }
@@ -276,8 +279,10 @@ RefSolution brute_force(const GameParams& p, const Geometry& g, const GameScene&
   std::vector<double> Rc(static_cast<std::size_t>(nc * ne)), Re(static_cast<std::size_t>(nc * ne));
   for (int i = 0; i < nc; ++i) {
     for (int e = 0; e < ne; ++e) {
-      Rc[static_cast<std::size_t>(i * ne + e)] = ref_reward(p, g, tc[static_cast<std::size_t>(i)], te[static_cast<std::size_t>(e)], sc);
-      Re[static_cast<std::size_t>(i * ne + e)] = ref_reward(p, g, te[static_cast<std::size_t>(e)], tc[static_cast<std::size_t>(i)], sc);
+      Rc[static_cast<std::size_t>(i * ne + e)] =
+          ref_reward(p, g, tc[static_cast<std::size_t>(i)], te[static_cast<std::size_t>(e)], sc);
+      Re[static_cast<std::size_t>(i * ne + e)] =
+          ref_reward(p, g, te[static_cast<std::size_t>(e)], tc[static_cast<std::size_t>(i)], sc);
     }
   }
   auto rc = [&](int i, int e) { return Rc[static_cast<std::size_t>(i * ne + e)]; };
@@ -507,8 +512,7 @@ TEST(GameSolve, PruningSkipsPairsThatCannotInteract) {
   ASSERT_EQ(solve_game(p, g, worst, workspace(), sol), GameStatus::kOk);
   EXPECT_EQ(sol.pair_evaluations - sol.leader_pass_evaluations, sol.pairs_total);
   // The leader passes re-evaluate U_f* x (active rows): |U_f*(ego)| x 351 + |U_f*(cut-in)| x 243.
-  EXPECT_EQ(sol.leader_pass_evaluations,
-            sol.follower_set_size[0] * 351 + sol.follower_set_size[1] * 243);
+  EXPECT_EQ(sol.leader_pass_evaluations, sol.follower_set_size[0] * 351 + sol.follower_set_size[1] * 243);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -24,10 +24,10 @@ enum class ControllerKind : std::uint8_t {
 
 /// What the command came from (reported on CAN).
 enum class ControlMode : std::uint8_t {
-  kOvm = 0,          ///< OVM baseline
-  kEcoNoCutin = 1,   ///< MPC with the current predecessor (Sigma empty or baseline)
-  kEcoCutin = 2,     ///< MPC with the fused cut-in prediction (Sigma not empty)
-  kFallback = 3,     ///< QP failed: shifted previous plan or gentle braking
+  kOvm = 0,             ///< OVM baseline
+  kEcoNoCutin = 1,      ///< MPC with the current predecessor (Sigma empty or baseline)
+  kEcoCutin = 2,        ///< MPC with the fused cut-in prediction (Sigma not empty)
+  kFallback = 3,        ///< QP failed: shifted previous plan or gentle braking
   kSafetyOverride = 4,  ///< the safety envelope replaced the command by the braking it requires
 };
 
@@ -58,60 +58,60 @@ struct ControllerOutput {
   double accel_command = 0.0;       ///< a_d(t)
   double powertrain_command = 0.0;  ///< u_s(t) = rho(v) + a_d(t) (eqn ucomp_ftil)
   ControlMode mode = ControlMode::kOvm;
-  double p_leader = 0.5;            ///< P(cut-in vehicle is the leader) (eqn role_prop_update)
-  double p_stays = 0.0;             ///< P(cut-in vehicle keeps its lane) (third hypothesis, docs/cutin.md)
-  bool cutin_predicted = false;     ///< Sigma not empty and P(Sigma) > eta: the cut-in solve runs (docs/cutin.md)
-  std::uint8_t sigma_mask = 0;      ///< bit 0: leader in Sigma, bit 1: follower in Sigma
-  int predecessor_id = -1;          ///< id of the current predecessor, -1 if none
-  int cutin_id = -1;                ///< id of the potential cut-in vehicle, -1 if none
-  qp::Result qp_nocutin{};          ///< first MPC solve (Algorithm line 3)
-  qp::Result qp_cutin{};            ///< second MPC solve (Algorithm line 10), if run
+  double p_leader = 0.5;         ///< P(cut-in vehicle is the leader) (eqn role_prop_update)
+  double p_stays = 0.0;          ///< P(cut-in vehicle keeps its lane) (third hypothesis, docs/cutin.md)
+  bool cutin_predicted = false;  ///< Sigma not empty and P(Sigma) > eta: the cut-in solve runs (docs/cutin.md)
+  std::uint8_t sigma_mask = 0;   ///< bit 0: leader in Sigma, bit 1: follower in Sigma
+  int predecessor_id = -1;       ///< id of the current predecessor, -1 if none
+  int cutin_id = -1;             ///< id of the potential cut-in vehicle, -1 if none
+  qp::Result qp_nocutin{};       ///< first MPC solve (Algorithm line 3)
+  qp::Result qp_cutin{};         ///< second MPC solve (Algorithm line 10), if run
   MpcFallback fallback = MpcFallback::kNone;
-  double controller_accel = 0.0;    ///< a_d the controller chose before the safety envelope
-  EnvelopeResult envelope{};        ///< the safety envelope's check of this step
-  bool game_deferred = false;       ///< a due game slice was moved to the next step (step budget)
-  int game_slice_units = 0;         ///< work units of the game slice run in this step (0: none; <= kGameSliceUnits)
-  int game_age_steps = -1;          ///< steps since the scene of the game solution in use was observed (-1: none)
+  double controller_accel = 0.0;      ///< a_d the controller chose before the safety envelope
+  EnvelopeResult envelope{};          ///< the safety envelope's check of this step
+  bool game_deferred = false;         ///< a due game slice was moved to the next step (step budget)
+  int game_slice_units = 0;           ///< work units of the game slice run in this step (0: none; <= kGameSliceUnits)
+  int game_age_steps = -1;            ///< steps since the scene of the game solution in use was observed (-1: none)
   bool second_solve_yielded = false;  ///< the cut-in solve was not optimal: the first solve's command kept
 };
 
 /// What the controller tracks about the potential cut-in vehicle between steps.
 struct CutinTracker {
-  int id = -1;                       ///< tracked id of the candidate, -1 if none
-  VehicleState previous{};           ///< its state at the previous step
-  bool have_previous = false;        ///< previous is from the step before this one
-  RoleBelief belief{};               ///< P(sigma | xi(t)) (eqn role_prop_update)
-  game::GameSolution game{};         ///< newest finished 2 Hz game solve
-  double game_time_s = 0.0;          ///< when the scene of `game` was observed
-  std::uint32_t game_step = 0;       ///< control step of that scene (Controller::step)
-  game::GameJob job{};               ///< the running time-sliced solve (one slice per step)
-  double job_time_s = 0.0;           ///< when the scene of `job` was observed
-  std::uint32_t job_step = 0;        ///< control step of that scene
+  int id = -1;                                    ///< tracked id of the candidate, -1 if none
+  VehicleState previous{};                        ///< its state at the previous step
+  bool have_previous = false;                     ///< previous is from the step before this one
+  RoleBelief belief{};                            ///< P(sigma | xi(t)) (eqn role_prop_update)
+  game::GameSolution game{};                      ///< newest finished 2 Hz game solve
+  double game_time_s = 0.0;                       ///< when the scene of `game` was observed
+  std::uint32_t game_step = 0;                    ///< control step of that scene (Controller::step)
+  game::GameJob job{};                            ///< the running time-sliced solve (one slice per step)
+  double job_time_s = 0.0;                        ///< when the scene of `job` was observed
+  std::uint32_t job_step = 0;                     ///< control step of that scene
   VehicleState trajectory[2][kMpcHorizon + 1]{};  ///< predicted cut-in states per role
-  int k_cross[2] = {-1, -1};         ///< crossing step per role (eqn crossing_step)
-  bool game_pending = false;         ///< a release is due but waits (step budget, or a solve still running)
+  int k_cross[2] = {-1, -1};                      ///< crossing step per role (eqn crossing_step)
+  bool game_pending = false;  ///< a release is due but waits (step budget, or a solve still running)
 };
 
 /// The controller's state across steps: configuration, MPC workspace, delay history.
 struct Controller {
   ControllerConfig config{};
   MpcController mpc{};
-  DelayLine<kMaxDelaySteps> past_accel{};  ///< a_d(t-q..t-1) as applied, for the MPC's q (eqn mpc_discrete)
+  DelayLine<kMaxDelaySteps> past_accel{};        ///< a_d(t-q..t-1) as applied, for the MPC's q (eqn mpc_discrete)
   DelayLine<kMaxDelaySteps> powertrain_accel{};  ///< the same over the real powertrain delay, for the envelope
-  MotionTracker motion{};                  ///< observation histories of the objects (object_motion.hpp)
-  ObjectMotion motion_now[kMaxObjects]{};  ///< scratch: motion estimates of this step's objects
-  int intruders[kMaxIntruders] = {-1, -1};  ///< scratch: objects entering the ego lane this step
-  EnvelopeWorkspace envelope_ws{};         ///< scratch of the safety envelope
-  std::uint32_t safety_overrides = 0;      ///< steps whose command the envelope replaced
-  std::uint32_t step = 0;                  ///< control steps since controller_init (2 Hz game grid)
-  MpcTargets targets{};                    ///< scratch: predecessor predictions of this step
-  MpcEgo mpc_ego{};                        ///< scratch: ego state and delay history of this step
-  MpcOutput plan_nocutin{};                ///< plan of the no-cut-in solve (Algorithm line 3)
-  MpcOutput plan_cutin{};                  ///< plan of the cut-in solve (Algorithm line 10)
-  CutinTracker cutin{};                    ///< cut-in candidate, role belief, game solution
-  game::GameWorkspace game_ws{};           ///< workspace of the leader-follower game
-  bool cutin_suspended = false;            ///< run kCutinAware as the baseline (controller_suspend_cutin)
-  int qp_pool = 0;                         ///< QP iterations this step may use (step_budget.hpp)
+  MotionTracker motion{};                        ///< observation histories of the objects (object_motion.hpp)
+  ObjectMotion motion_now[kMaxObjects]{};        ///< scratch: motion estimates of this step's objects
+  int intruders[kMaxIntruders] = {-1, -1};       ///< scratch: objects entering the ego lane this step
+  EnvelopeWorkspace envelope_ws{};               ///< scratch of the safety envelope
+  std::uint32_t safety_overrides = 0;            ///< steps whose command the envelope replaced
+  std::uint32_t step = 0;                        ///< control steps since controller_init (2 Hz game grid)
+  MpcTargets targets{};                          ///< scratch: predecessor predictions of this step
+  MpcEgo mpc_ego{};                              ///< scratch: ego state and delay history of this step
+  MpcOutput plan_nocutin{};                      ///< plan of the no-cut-in solve (Algorithm line 3)
+  MpcOutput plan_cutin{};                        ///< plan of the cut-in solve (Algorithm line 10)
+  CutinTracker cutin{};                          ///< cut-in candidate, role belief, game solution
+  game::GameWorkspace game_ws{};                 ///< workspace of the leader-follower game
+  bool cutin_suspended = false;                  ///< run kCutinAware as the baseline (controller_suspend_cutin)
+  int qp_pool = 0;                               ///< QP iterations this step may use (step_budget.hpp)
   bool ready = false;
 };
 

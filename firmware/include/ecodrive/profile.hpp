@@ -12,15 +12,15 @@ namespace ecodrive {
 
 /// Parts of one control step whose instruction counts are reported (docs/target.md).
 enum class ProfilePart : std::uint8_t {
-  kStep = 0,        ///< the whole controller_step
-  kEstimator = 1,   ///< role estimator update (eqn role_prop_update)
-  kGame = 2,        ///< one slice of the leader-follower game (eqn follower_decision_strategy; game_run_slice)
-  kMpcBuild = 3,    ///< MPC data: linear term and bounds of the condensed QP (eqn mpc_discrete)
-  kQpSolve0 = 4,    ///< first QP solve of the step
-  kQpSolve1 = 5,    ///< second QP solve of the step (e.g. the other role)
-  kEnvelope = 6,    ///< the safety envelope's final check (safety_envelope.hpp)
-  kOther = 7,       ///< anything else worth bracketing (plant, codec, ...)
-  kCount = 8,       ///< number of parts (not a part)
+  kStep = 0,       ///< the whole controller_step
+  kEstimator = 1,  ///< role estimator update (eqn role_prop_update)
+  kGame = 2,       ///< one slice of the leader-follower game (eqn follower_decision_strategy; game_run_slice)
+  kMpcBuild = 3,   ///< MPC data: linear term and bounds of the condensed QP (eqn mpc_discrete)
+  kQpSolve0 = 4,   ///< first QP solve of the step
+  kQpSolve1 = 5,   ///< second QP solve of the step (e.g. the other role)
+  kEnvelope = 6,   ///< the safety envelope's final check (safety_envelope.hpp)
+  kOther = 7,      ///< anything else worth bracketing (plant, codec, ...)
+  kCount = 8,      ///< number of parts (not a part)
 };
 
 /// Start of a bracketed part (target only; see ECODRIVE_PROFILE_BEGIN).

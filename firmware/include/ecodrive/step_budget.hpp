@@ -73,9 +73,9 @@ constexpr bool game_fits_after(int first_iterations) {
 /// may then use what the ceiling leaves after the first solve and the second solve's fixed part
 /// and kQpSecondSolveReserve iterations (at least kGameSliceUnits when game_fits_after holds).
 constexpr int game_units_before_first_solution(int first_iterations) {
-  const std::uint64_t used = kStepRestInstructions + kEnvelopeInstructions + 2U * kQpSolveFixedInstructions +
-                             kGameSliceFixedInstructions +
-                             static_cast<std::uint64_t>(first_iterations + kQpSecondSolveReserve) * kQpIterationInstructions;
+  const std::uint64_t used =
+      kStepRestInstructions + kEnvelopeInstructions + 2U * kQpSolveFixedInstructions + kGameSliceFixedInstructions +
+      static_cast<std::uint64_t>(first_iterations + kQpSecondSolveReserve) * kQpIterationInstructions;
   const int left = (used >= kStepInstructionCeiling)
                        ? 0
                        : static_cast<int>((kStepInstructionCeiling - used) / kGameUnitInstructions);

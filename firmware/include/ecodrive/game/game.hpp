@@ -22,7 +22,7 @@
 namespace ecodrive::game {
 
 inline constexpr unsigned kHorizonBits = static_cast<unsigned>(kHorizon);  ///< one bit per game step
-inline constexpr unsigned kStepBits = (1U << kHorizonBits) - 1U;             ///< mask of the N step bits
+inline constexpr unsigned kStepBits = (1U << kHorizonBits) - 1U;           ///< mask of the N step bits
 
 /// Role of the CUT-IN vehicle in the game (the latent sigma of eqn deterministic_optimal_action).
 enum class Role : std::uint8_t { kLeader = 0, kFollower = 1 };
@@ -32,11 +32,11 @@ constexpr int role_index(Role r) { return static_cast<int>(r); }
 
 /// Outcome of a game call.
 enum class GameStatus : std::uint8_t {
-  kOk = 0,             ///< solved
-  kInvalidParams = 1,  ///< non-finite or out-of-range GameParams / Geometry
-  kInvalidScene = 2,   ///< non-finite state, n_traffic outside [0, 2]
-  kInvalidArgument = 3,///< bad role, step count, time step or output pointer
-  kNotSolved = 4,      ///< the solution passed in does not hold a successful solve
+  kOk = 0,               ///< solved
+  kInvalidParams = 1,    ///< non-finite or out-of-range GameParams / Geometry
+  kInvalidScene = 2,     ///< non-finite state, n_traffic outside [0, 2]
+  kInvalidArgument = 3,  ///< bad role, step count, time step or output pointer
+  kNotSolved = 4,        ///< the solution passed in does not hold a successful solve
 };
 
 /// Short name of a status, for logs.
@@ -62,22 +62,22 @@ struct GameScene {
 struct GameSolution {
   GameStatus status = GameStatus::kNotSolved;  ///< kOk when the fields below are valid
   SetKind cutin_set = SetKind::kCutinOwnLane;  ///< the cut-in's sequence set (own lane, or between lanes r/a)
-  std::uint16_t cutin_seq[2]{};       ///< cut-in's sequence (leader: argmax Q_l; follower: first of U_f*)
-  std::uint16_t ego_seq[2]{};         ///< ego's sequence (follower: first of U_f*; leader: argmax Q_l)
-  double cutin_value[2]{};            ///< Q of the cut-in's sequence in its role
-  double ego_value[2]{};              ///< Q of the ego's sequence in its role
-  int follower_set_size[2]{};         ///< |U_f*| (ego's set when the cut-in leads, and vice versa)
-  int pair_evaluations = 0;           ///< pairwise-term evaluations performed (both passes)
-  int leader_pass_evaluations = 0;    ///< part of pair_evaluations spent on Q_l over U_f*
-  int pairs_total = 0;                ///< |cut-in set| x |ego set|
+  std::uint16_t cutin_seq[2]{};                ///< cut-in's sequence (leader: argmax Q_l; follower: first of U_f*)
+  std::uint16_t ego_seq[2]{};                  ///< ego's sequence (follower: first of U_f*; leader: argmax Q_l)
+  double cutin_value[2]{};                     ///< Q of the cut-in's sequence in its role
+  double ego_value[2]{};                       ///< Q of the ego's sequence in its role
+  int follower_set_size[2]{};                  ///< |U_f*| (ego's set when the cut-in leads, and vice versa)
+  int pair_evaluations = 0;                    ///< pairwise-term evaluations performed (both passes)
+  int leader_pass_evaluations = 0;             ///< part of pair_evaluations spent on Q_l over U_f*
+  int pairs_total = 0;                         ///< |cut-in set| x |ego set|
 };
 
 /// Per-node data of one player's trie, filled once per solve. The node's input is not stored:
 /// action_input() of the node's action at its parent's state gives the same doubles again.
 template <int NNodes>
 struct PlayerNodes {
-  VehicleState x[dim(NNodes)];       ///< state after the node's step (root: the initial state)
-  double reward[dim(NNodes)];        ///< discounted per-sequence reward of the prefix
+  VehicleState x[dim(NNodes)];             ///< state after the node's step (root: the initial state)
+  double reward[dim(NNodes)];              ///< discounted per-sequence reward of the prefix
   std::uint8_t traffic_coll[dim(NNodes)];  ///< bit k: box overlap with vehicle 2 or 3 after step k
   std::uint8_t traffic_head[dim(NNodes)];  ///< bit k: r2 = -1 against vehicle 2 or 3 after step k
 };
@@ -116,8 +116,8 @@ inline constexpr int kEgoBoundEntries = ego_bound_offset(kHorizon);
 /// the stack). Shared between phases: min_pair_ego / min_pair_cut become the Q scratch of the
 /// follower sets, and min_pair_ego the leader pass's min-terms of game B.
 struct GameWorkspace {
-  PlayerNodes<kMaxCutinNodes> cut;        ///< cut-in trie (own-lane or between-lanes set)
-  PlayerNodes<kEgoNodes> ego;             ///< ego trie
+  PlayerNodes<kMaxCutinNodes> cut;  ///< cut-in trie (own-lane or between-lanes set)
+  PlayerNodes<kEgoNodes> ego;       ///< ego trie
   /// Subtree bounds of the inner ego nodes at the steps bound_first_step(depth) .. N-1, depth by
   /// depth, in node-level order (ego_bound_offset).
   EgoBound bound[kEgoBoundEntries];
@@ -126,13 +126,14 @@ struct GameWorkspace {
   /// cut-in nodes of rows that may interact at all. A leaf pair's mask is the mask of its
   /// depth N-1 parent pair | the bits of step N-1.
   std::uint16_t prefix_mask[kMaxPrefixMasks];
-  std::uint8_t node_active[kMaxCutinNodes];     ///< cut-in node lies on a row with row_active
+  std::uint8_t node_active[kMaxCutinNodes];  ///< cut-in node lies on a row with row_active
   /// Per ego node: its pair-mask bits (collision, ego headway) not already penalised by the
   /// traffic vehicles; the ego's pair term of mask m is the term of the 10-bit index m & ego_keep.
   std::uint16_t ego_keep[kEgoNodes];
   std::uint8_t row_active[kMaxCutinSequences];  ///< cut-in sequence may interact with some ego sequence
   double min_pair_cut[kMaxCutinSequences];  ///< min over ego sequences of the cut-in's pair term, then Q_f of game B
-  double min_pair_ego[kEgoSequences];       ///< min over cut-in sequences of the ego's pair term, then Q_f of game A, then game B's min-terms
+  double min_pair_ego
+      [kEgoSequences];  ///< min over cut-in sequences of the ego's pair term, then Q_f of game A, then game B's min-terms
   std::uint16_t set_list[kMaxCutinSequences];  ///< scratch: members of U_f*
 };
 
@@ -161,8 +162,8 @@ int replan_steps(const GameParams& p, double dt_s);
 /// Solve the game from scene x(t) in one go (game_start and one unbounded slice): all four
 /// strategies and the number of pair evaluations. Returns (and stores in sol.status) kOk or the
 /// input error.
-GameStatus solve_game(const GameParams& p, const Geometry& g, const GameScene& scene,
-                      GameWorkspace& ws, GameSolution& sol);
+GameStatus solve_game(const GameParams& p, const Geometry& g, const GameScene& scene, GameWorkspace& ws,
+                      GameSolution& sol);
 
 /// Phase of a time-sliced game solve (docs/game.md, "Time-sliced solve"), in execution order.
 enum class GamePhase : std::uint8_t {
@@ -195,11 +196,11 @@ struct GameJob {
 
 /// Work units of the slices (docs/game.md): one pair evaluation is collision_substeps units
 /// (its inner instants); the other work is weighted so that a unit costs about as much.
-inline constexpr int kRolloutNodeUnits = 6;     ///< one rollout node (action input, step, reward), per substep
-inline constexpr int kRowTestUnits = 2;         ///< active-row test of one cut-in sequence (setup)
-inline constexpr int kScanEntriesPerUnit = 4;   ///< entries of a Q / U_f* / argmax scan per unit
-inline constexpr int kItemUnits = 4;            ///< fixed part of every item (row bound, loop set-up)
-inline constexpr int kUnboundedQuota = 1 << 30; ///< a quota above any whole solve (solve_game)
+inline constexpr int kRolloutNodeUnits = 6;      ///< one rollout node (action input, step, reward), per substep
+inline constexpr int kRowTestUnits = 2;          ///< active-row test of one cut-in sequence (setup)
+inline constexpr int kScanEntriesPerUnit = 4;    ///< entries of a Q / U_f* / argmax scan per unit
+inline constexpr int kItemUnits = 4;             ///< fixed part of every item (row bound, loop set-up)
+inline constexpr int kUnboundedQuota = 1 << 30;  ///< a quota above any whole solve (solve_game)
 
 /// Start a time-sliced solve from scene x(t): checks the input (an error leaves the job kIdle
 /// with the status in job.sol) and resets the cursor. Returns kOk or the input error.
