@@ -30,6 +30,18 @@ bool is_game_instant(const Controller& c) {
   return (c.step % static_cast<std::uint32_t>(every)) == 0U;
 }
 
+// Bayes update of the role belief (eqn role_prop_update) with the residual of the step from
+// `previous` to `observed` against each role's held action of tr.game and the stays hypothesis.
+void update_belief(const ModelParams& p, CutinTracker& tr, const VehicleState& previous, const VehicleState& observed) {
+  VehicleState predicted[kHypotheses];
+  for (const game::Role r : kRoles) {
+    predicted[game::role_index(r)] =
+        game::step_with_action(p.game, p.geometry, game::cutin_action(tr.game, r, 0), previous, p.mpc.dt_s);
+  }
+  predicted[kStaysIndex] = stays_prediction(previous, p.mpc.dt_s);
+  static_cast<void>(belief_update(tr.belief, p.estimator, observed, predicted));
+}
+
 // The game scene of the candidate objects[cand] as observed now (eqn compact_dynamics): vehicles
 // 2 and 3 are the ego's predecessor other than the cut-in vehicle and the cut-in vehicle's own.
 game::GameScene observed_scene(const Controller& c, const ControllerInput& in, int cand) {
@@ -105,6 +117,7 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, int first_i
     tr.game_time_s = 0.0;
     tr.game_step = 0U;
     tr.job = game::GameJob{};
+    tr.n_held = 0;
     tr.k_cross[0] = -1;
     tr.k_cross[1] = -1;
     tr.game_pending = false;
@@ -112,21 +125,29 @@ void track_cutin(Controller& c, const ControllerInput& in, int cand, int first_i
   }
 
   // Line 4: Bayes update with the residual of last step's prediction per role (eqn
-  // prediction_residue): each role's held action (first action of the latest game solve).
+  // prediction_residue): each role's held action (first action of the latest game solve). While a
+  // released solve is still running, the cut-in vehicle already follows that game (both players
+  // re-solve at the same instants), so the update waits for its solution (held, in order).
   ECODRIVE_PROFILE_BEGIN(kEstimator);
-  if (tr.have_previous && tr.game.status == game::GameStatus::kOk) {
-    VehicleState predicted[kHypotheses];
-    for (const game::Role r : kRoles) {
-      predicted[game::role_index(r)] =
-          game::step_with_action(p.game, p.geometry, game::cutin_action(tr.game, r, 0), tr.previous, p.mpc.dt_s);
-    }
-    predicted[kStaysIndex] = stays_prediction(tr.previous, p.mpc.dt_s);
-    static_cast<void>(belief_update(tr.belief, p.estimator, obj.x, predicted));
+  if (tr.have_previous && game::game_running(tr.job) && tr.n_held < kMaxHeldUpdates) {
+    tr.held[tr.n_held] = HeldUpdate{tr.previous, obj.x};
+    ++tr.n_held;
+  } else if (tr.have_previous && tr.game.status == game::GameStatus::kOk) {
+    update_belief(p, tr, tr.previous, obj.x);
   }
   ECODRIVE_PROFILE_END(kEstimator);
 
   // The game at its 2 Hz instants (or when no solution exists yet), from the observed scene.
   out.game_slice_units = run_game(c, in, cand, first_iterations, out);
+  if (tr.n_held > 0 && !game::game_running(tr.job)) {
+    // The estimator updates held back while the solve ran, with its solution, in order.
+    ECODRIVE_PROFILE_BEGIN(kEstimator);
+    for (int i = 0; i < tr.n_held && tr.game.status == game::GameStatus::kOk; ++i) {
+      update_belief(p, tr, tr.held[i].previous, tr.held[i].observed);
+    }
+    tr.n_held = 0;
+    ECODRIVE_PROFILE_END(kEstimator);
+  }
   out.game_age_steps = (tr.game.status == game::GameStatus::kOk) ? static_cast<int>(c.step - tr.game_step) : -1;
   tr.previous = obj.x;
   tr.have_previous = true;
@@ -354,6 +375,7 @@ void controller_suspend_cutin(Controller& c, bool suspended) {
     c.cutin.have_previous = false;
     c.cutin.job = game::GameJob{};  // a running solve is dropped with the history
     c.cutin.game_pending = false;
+    c.cutin.n_held = 0;
   }
   c.cutin_suspended = suspended;
 }

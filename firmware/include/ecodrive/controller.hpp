@@ -75,6 +75,16 @@ struct ControllerOutput {
   bool second_solve_yielded = false;  ///< the cut-in solve was not optimal: the first solve's command kept
 };
 
+/// Estimator updates a running game solve may hold back (two game periods at 0.1 s): beyond that
+/// the update uses the solution in use (docs/game.md, "Time-sliced solve").
+inline constexpr int kMaxHeldUpdates = 10;
+
+/// One held-back estimator update: the candidate's state at a step and at the step after it.
+struct HeldUpdate {
+  VehicleState previous{};  ///< state the prediction starts from
+  VehicleState observed{};  ///< state observed one step later
+};
+
 /// What the controller tracks about the potential cut-in vehicle between steps.
 struct CutinTracker {
   int id = -1;                                    ///< tracked id of the candidate, -1 if none
@@ -90,6 +100,10 @@ struct CutinTracker {
   VehicleState trajectory[2][kMpcHorizon + 1]{};  ///< predicted cut-in states per role
   int k_cross[2] = {-1, -1};                      ///< crossing step per role (eqn crossing_step)
   bool game_pending = false;  ///< a release is due but waits (step budget, or a solve still running)
+  /// Estimator updates of the steps after a release whose solve was still running: the cut-in
+  /// vehicle then follows the released game, so they are applied with its solution when it arrives.
+  HeldUpdate held[kMaxHeldUpdates]{};
+  int n_held = 0;  ///< valid entries of held
 };
 
 /// The controller's state across steps: configuration, MPC workspace, delay history.
