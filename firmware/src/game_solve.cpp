@@ -1,7 +1,9 @@
 // One solve of the leader-follower game (eqns game_running_reward, determine_preceding_vehicle,
 // cum_reward, follower_decision_strategy, leader_decision_strategy).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 
 #include "ecodrive/game/game.hpp"
 
@@ -166,16 +168,11 @@ void include(EgoBound& b, const EgoBound& o) {
   if (o.v_tau > b.v_tau) { b.v_tau = o.v_tau; }
 }
 
-/// Stored bounds of inner ego node n: entry k - bound_first_step(depth) is step k.
-EgoBound* ego_bound_row(GameWorkspace& ws, int n) {
+/// First stored bound of inner ego node n in GameWorkspace::bound: entry k - bound_first_step(depth)
+/// is step k.
+int ego_bound_index(int n) {
   const int d = kEgoTable.depth[n];
-  return &ws.bound[ego_bound_offset(d) + static_cast<int>(kEgoTable.level[n]) * (kHorizon - bound_first_step(d))];
-}
-
-/// The same, read-only.
-const EgoBound* ego_bound_row(const GameWorkspace& ws, int n) {
-  const int d = kEgoTable.depth[n];
-  return &ws.bound[ego_bound_offset(d) + static_cast<int>(kEgoTable.level[n]) * (kHorizon - bound_first_step(d))];
+  return ego_bound_offset(d) + static_cast<int>(kEgoTable.level[n]) * (kHorizon - bound_first_step(d));
 }
 
 /// Subtree bounds of the inner ego nodes: for every inner node and stored step, the range of s
@@ -189,7 +186,7 @@ void ego_bounds(const Context& c, GameWorkspace& ws) {
   for (int n = kEgoNodes - 1; n >= 0; --n) {
     const int d = kEgoTable.depth[n];
     if (d >= kHorizon) { continue; }
-    EgoBound* bn = ego_bound_row(ws, n);
+    EgoBound* bn = &ws.bound[ego_bound_index(n)];
     const int k0 = bound_first_step(d);
     const int q = kEgoTable.first_seq[n];  // one sequence through n
     for (int k = k0; k < kHorizon; ++k) {
@@ -204,7 +201,7 @@ void ego_bounds(const Context& c, GameWorkspace& ws) {
             include(b, ws.ego.x[ch]);
             if (with_prev) { include(b, ws.ego.x[n]); }
           } else {
-            include(b, ego_bound_row(ws, ch)[k - bound_first_step(d + 1)]);
+            include(b, ws.bound[ego_bound_index(ch) + k - bound_first_step(d + 1)]);
           }
           ch = kEgoTable.skip[ch];
         }
@@ -259,7 +256,7 @@ void row_bound(const Context& c, const GameWorkspace& ws, const Table& ct, int c
 /// at step k (closed, hence conservative).
 inline int first_interaction(const GameWorkspace& ws, const RowBound& r, int n) {
   const int k0 = bound_first_step(kEgoTable.depth[n]);
-  const EgoBound* b = ego_bound_row(ws, n);
+  const EgoBound* b = &ws.bound[ego_bound_index(n)];
   for (int k = k0; k < kHorizon; ++k) {
     const EgoBound& bk = b[k - k0];
     if (r.l_hi[k] >= bk.l_lo_w && r.l_lo[k] <= bk.l_hi_w &&             // lateral
@@ -468,7 +465,7 @@ void setup(const Context& c, GameWorkspace& ws, const Table& ct, const GameScene
     }
     ws.min_pair_cut[ci] = 0.0;
   }
-  for (double& m : ws.min_pair_ego) { m = 0.0; }
+  std::fill(std::begin(ws.min_pair_ego), std::end(ws.min_pair_ego), 0.0);
 }
 
 /// Members of U_f* = {i : q[i] >= max q - rel_tol} into ws.set_list (enumeration order); returns
@@ -648,7 +645,7 @@ int run_item(const Context& c, const Table& ct, GameWorkspace& ws, GameJob& job)
       sol.cutin_seq[fol] = ws.set_list[0];
       sol.cutin_value[fol] = ws.min_pair_cut[ws.set_list[0]];
       sol.follower_set_size[fol] = job.ns;
-      for (double& m : ws.min_pair_ego) { m = 0.0; }
+      std::fill(std::begin(ws.min_pair_ego), std::end(ws.min_pair_ego), 0.0);
       job.phase = GamePhase::kFollowerPass;
       job.index = 0;
       return kItemUnits + scan_units(2 * kNc);

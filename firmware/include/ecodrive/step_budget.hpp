@@ -50,7 +50,8 @@ constexpr int qp_iteration_pool_with(int solves, std::uint64_t game_instructions
                               static_cast<std::uint64_t>(solves) * kQpSolveFixedInstructions;
   return (fixed >= kStepInstructionCeiling)
              ? 0
-             : static_cast<int>((kStepInstructionCeiling - fixed) / kQpIterationInstructions);
+             : static_cast<int>(static_cast<std::uint32_t>(kStepInstructionCeiling - fixed) /
+                                static_cast<std::uint32_t>(kQpIterationInstructions));  // 32-bit: no libcall
 }
 
 /// Iterations the QP solves of one step may share, with or without a (full) game slice.
@@ -78,11 +79,13 @@ constexpr int game_units_before_first_solution(int first_iterations) {
       static_cast<std::uint64_t>(first_iterations + kQpSecondSolveReserve) * kQpIterationInstructions;
   const int left = (used >= kStepInstructionCeiling)
                        ? 0
-                       : static_cast<int>((kStepInstructionCeiling - used) / kGameUnitInstructions);
+                       : static_cast<int>(static_cast<std::uint32_t>(kStepInstructionCeiling - used) /
+                                          static_cast<std::uint32_t>(kGameUnitInstructions));  // 32-bit: no libcall
   return (left > kGameSliceUnits) ? left : kGameSliceUnits;
 }
 
 static_assert(game_slice_bound(kGameSliceUnits) <= kGameSliceInstructions, "a full slice exceeds its budget");
+static_assert(kStepInstructionCeiling <= 0xFFFFFFFFU, "the pools divide in 32 bits (the M7's udiv, no 64-bit libcall)");
 static_assert(qp_iteration_pool(2, true) > 2 * kQpSecondSolveReserve,
               "the game leaves too few QP iterations in a step");
 

@@ -196,11 +196,11 @@ struct GameJob {
 
 /// Work units of the slices (docs/game.md): one pair evaluation is collision_substeps units
 /// (its inner instants); the other work is weighted so that a unit costs about as much.
-inline constexpr int kRolloutNodeUnits = 6;      ///< one rollout node (action input, step, reward), per substep
-inline constexpr int kRowTestUnits = 2;          ///< active-row test of one cut-in sequence (setup)
-inline constexpr int kScanEntriesPerUnit = 4;    ///< entries of a Q / U_f* / argmax scan per unit
-inline constexpr int kItemUnits = 4;             ///< fixed part of every item (row bound, loop set-up)
-inline constexpr int kUnboundedQuota = 1 << 30;  ///< a quota above any whole solve (solve_game)
+inline constexpr int kRolloutNodeUnits = 6;         ///< one rollout node (action input, step, reward), per substep
+inline constexpr int kRowTestUnits = 2;             ///< active-row test of one cut-in sequence (setup)
+inline constexpr int kScanEntriesPerUnit = 4;       ///< entries of a Q / U_f* / argmax scan per unit
+inline constexpr int kItemUnits = 4;                ///< fixed part of every item (row bound, loop set-up)
+inline constexpr int kUnboundedQuota = 0x40000000;  ///< a quota above any whole solve (solve_game)
 
 /// Start a time-sliced solve from scene x(t): checks the input (an error leaves the job kIdle
 /// with the status in job.sol) and resets the cursor. Returns kOk or the input error.
