@@ -22,8 +22,7 @@
 namespace ecodrive::game {
 
 inline constexpr unsigned kHorizonBits = static_cast<unsigned>(kHorizon);  ///< one bit per game step
-inline constexpr unsigned kStepBits = (1U << kHorizonBits) - 1U;             ///< mask of the N step bits
-inline constexpr unsigned kPairTermCount = 1U << (2U * kHorizonBits);       ///< (overlap, headway) bit pairs
+inline constexpr unsigned kStepBits = (1U << kHorizonBits) - 1U;           ///< mask of the N step bits
 
 /// Role of the CUT-IN vehicle in the game (the latent sigma of eqn deterministic_optimal_action).
 enum class Role : std::uint8_t { kLeader = 0, kFollower = 1 };
@@ -33,11 +32,11 @@ constexpr int role_index(Role r) { return static_cast<int>(r); }
 
 /// Outcome of a game call.
 enum class GameStatus : std::uint8_t {
-  kOk = 0,             ///< solved
-  kInvalidParams = 1,  ///< non-finite or out-of-range GameParams / Geometry
-  kInvalidScene = 2,   ///< non-finite state, n_traffic outside [0, 2]
-  kInvalidArgument = 3,///< bad role, step count, time step or output pointer
-  kNotSolved = 4,      ///< the solution passed in does not hold a successful solve
+  kOk = 0,               ///< solved
+  kInvalidParams = 1,    ///< non-finite or out-of-range GameParams / Geometry
+  kInvalidScene = 2,     ///< non-finite state, n_traffic outside [0, 2]
+  kInvalidArgument = 3,  ///< bad role, step count, time step or output pointer
+  kNotSolved = 4,        ///< the solution passed in does not hold a successful solve
 };
 
 /// Short name of a status, for logs.
@@ -63,22 +62,22 @@ struct GameScene {
 struct GameSolution {
   GameStatus status = GameStatus::kNotSolved;  ///< kOk when the fields below are valid
   SetKind cutin_set = SetKind::kCutinOwnLane;  ///< the cut-in's sequence set (own lane, or between lanes r/a)
-  std::uint16_t cutin_seq[2]{};       ///< cut-in's sequence (leader: argmax Q_l; follower: first of U_f*)
-  std::uint16_t ego_seq[2]{};         ///< ego's sequence (follower: first of U_f*; leader: argmax Q_l)
-  double cutin_value[2]{};            ///< Q of the cut-in's sequence in its role
-  double ego_value[2]{};              ///< Q of the ego's sequence in its role
-  int follower_set_size[2]{};         ///< |U_f*| (ego's set when the cut-in leads, and vice versa)
-  int pair_evaluations = 0;           ///< pairwise-term evaluations performed (both passes)
-  int leader_pass_evaluations = 0;    ///< part of pair_evaluations spent on Q_l over U_f*
-  int pairs_total = 0;                ///< |cut-in set| x |ego set|
+  std::uint16_t cutin_seq[2]{};                ///< cut-in's sequence (leader: argmax Q_l; follower: first of U_f*)
+  std::uint16_t ego_seq[2]{};                  ///< ego's sequence (follower: first of U_f*; leader: argmax Q_l)
+  double cutin_value[2]{};                     ///< Q of the cut-in's sequence in its role
+  double ego_value[2]{};                       ///< Q of the ego's sequence in its role
+  int follower_set_size[2]{};                  ///< |U_f*| (ego's set when the cut-in leads, and vice versa)
+  int pair_evaluations = 0;                    ///< pairwise-term evaluations performed (both passes)
+  int leader_pass_evaluations = 0;             ///< part of pair_evaluations spent on Q_l over U_f*
+  int pairs_total = 0;                         ///< |cut-in set| x |ego set|
 };
 
-/// Per-node data of one player's trie, filled once per solve.
+/// Per-node data of one player's trie, filled once per solve. The node's input is not stored:
+/// action_input() of the node's action at its parent's state gives the same doubles again.
 template <int NNodes>
 struct PlayerNodes {
-  VehicleState x[dim(NNodes)];       ///< state after the node's step (root: the initial state)
-  VehicleInput u[dim(NNodes)];       ///< input of the node's step (limited action input)
-  double reward[dim(NNodes)];        ///< discounted per-sequence reward of the prefix
+  VehicleState x[dim(NNodes)];             ///< state after the node's step (root: the initial state)
+  double reward[dim(NNodes)];              ///< discounted per-sequence reward of the prefix
   std::uint8_t traffic_coll[dim(NNodes)];  ///< bit k: box overlap with vehicle 2 or 3 after step k
   std::uint8_t traffic_head[dim(NNodes)];  ///< bit k: r2 = -1 against vehicle 2 or 3 after step k
 };
@@ -94,28 +93,47 @@ struct EgoBound {
   double v_tau;   ///< max(max v, 0) tau_desired
 };
 
-/// Caller-owned workspace of solve_game (117,528 B on x86-64: keep it static, not on the stack).
+/// First step whose pruning bound an inner ego node of depth d stores: the pruning walk tests a
+/// node of depth d only on steps k >= d - 1 (at the steps before, its bound equals its parent's).
+constexpr int bound_first_step(int depth) { return (depth > 1) ? depth - 1 : 0; }
+
+/// Stored pruning bounds of the inner ego nodes of depth 0 .. d-1 (3^j nodes of depth j, each
+/// with the steps bound_first_step(j) .. N-1): the first entry of depth d.
+constexpr int ego_bound_offset(int d) {
+  int n = 0;
+  int nodes = 1;
+  for (int j = 0; j < d && j < kHorizon; ++j) {
+    n += nodes * (kHorizon - bound_first_step(j));
+    nodes *= 3;
+  }
+  return n;
+}
+
+/// Number of stored ego pruning bounds: 1x5 + 3x5 + 9x4 + 27x3 + 81x2 = 299 (was 121 x 5 = 605).
+inline constexpr int kEgoBoundEntries = ego_bound_offset(kHorizon);
+
+/// Caller-owned workspace of solve_game (77,208 B on x86-64, was 117,528 B: keep it static, not on
+/// the stack). Shared between phases: min_pair_ego / min_pair_cut become the Q scratch of the
+/// follower sets, and min_pair_ego the leader pass's min-terms of game B.
 struct GameWorkspace {
-  PlayerNodes<kMaxCutinNodes> cut;        ///< cut-in trie (own-lane or between-lanes set)
-  PlayerNodes<kEgoNodes> ego;             ///< ego trie
-  EgoBound bound[kEgoInnerNodes][kHorizon];  ///< subtree bounds of the inner ego nodes per step
+  PlayerNodes<kMaxCutinNodes> cut;  ///< cut-in trie (own-lane or between-lanes set)
+  PlayerNodes<kEgoNodes> ego;       ///< ego trie
+  /// Subtree bounds of the inner ego nodes at the steps bound_first_step(depth) .. N-1, depth by
+  /// depth, in node-level order (ego_bound_offset).
+  EgoBound bound[kEgoBoundEntries];
   /// Pair masks (layout kPair*Shift, steps 0..d-1) of the node pairs (cut-in node, ego node) of
   /// equal depth d = 1 .. N-1, depth by depth, row-major (prefix_mask_offset); filled for the
   /// cut-in nodes of rows that may interact at all. A leaf pair's mask is the mask of its
   /// depth N-1 parent pair | the bits of step N-1.
   std::uint16_t prefix_mask[kMaxPrefixMasks];
-  std::uint8_t node_active[kMaxCutinNodes];     ///< cut-in node lies on a row with row_active
-  /// Pairwise reward term of a 10-bit index (bits 0-4 collision, 5-9 headway at steps 0-4):
-  /// -omega1 sum lambda^k over the collision bits - omega2 sum lambda^k over the headway bits.
-  double pair_term[kPairTermCount];
+  std::uint8_t node_active[kMaxCutinNodes];  ///< cut-in node lies on a row with row_active
   /// Per ego node: its pair-mask bits (collision, ego headway) not already penalised by the
-  /// traffic vehicles; the ego's pair term of mask m is pair_term[m & ego_keep[leaf]].
+  /// traffic vehicles; the ego's pair term of mask m is the term of the 10-bit index m & ego_keep.
   std::uint16_t ego_keep[kEgoNodes];
   std::uint8_t row_active[kMaxCutinSequences];  ///< cut-in sequence may interact with some ego sequence
-  double min_pair_cut[kMaxCutinSequences];  ///< min over ego sequences of the cut-in's pair term
-  double min_pair_ego[kEgoSequences];       ///< min over cut-in sequences of the ego's pair term
-  double q_cut[kMaxCutinSequences];         ///< scratch Q over cut-in sequences
-  double q_ego[kEgoSequences];              ///< scratch Q over ego sequences
+  double min_pair_cut[kMaxCutinSequences];  ///< min over ego sequences of the cut-in's pair term, then Q_f of game B
+  double min_pair_ego
+      [kEgoSequences];  ///< min over cut-in sequences of the ego's pair term, then Q_f of game A, then game B's min-terms
   std::uint16_t set_list[kMaxCutinSequences];  ///< scratch: members of U_f*
 };
 
@@ -141,10 +159,63 @@ SetKind cutin_set_at(const GameParams& p, const Geometry& g, double l);
 /// at least 1): the game instants are the steps k with k % replan_steps == 0.
 int replan_steps(const GameParams& p, double dt_s);
 
-/// Solve the game from scene x(t): all four strategies and the number of pair evaluations.
-/// Returns (and stores in sol.status) kOk or the input error.
-GameStatus solve_game(const GameParams& p, const Geometry& g, const GameScene& scene,
-                      GameWorkspace& ws, GameSolution& sol);
+/// Solve the game from scene x(t) in one go (game_start and one unbounded slice): all four
+/// strategies and the number of pair evaluations. Returns (and stores in sol.status) kOk or the
+/// input error.
+GameStatus solve_game(const GameParams& p, const Geometry& g, const GameScene& scene, GameWorkspace& ws,
+                      GameSolution& sol);
+
+/// Phase of a time-sliced game solve (docs/game.md, "Time-sliced solve"), in execution order.
+enum class GamePhase : std::uint8_t {
+  kIdle = 0,        ///< no solve started (or game_start rejected its input)
+  kSetup,           ///< rollouts, ego bounds, active rows (one item)
+  kPrefixMasks,     ///< prefix-pair masks, one cut-in node per item
+  kPass1,           ///< pruned pass 1 (both follower min-terms), one cut-in row per item
+  kLeaderSelect,    ///< game A: Q_f and U_f* of the ego follower (one item)
+  kLeaderPass,      ///< game A: Q_l of one cut-in row per item
+  kFollowerSelect,  ///< game B: Q_f and U_f* of the cut-in follower (one item)
+  kFollowerPass,    ///< game B: the ego's min-terms against one member of U_f* per item
+  kFollowerFinish,  ///< game B: the ego leader's argmax (one item)
+  kDone,            ///< `sol` holds the finished solve
+};
+
+/// Cursor of a time-sliced solve: plain data (no pointers); the node data lives in the
+/// GameWorkspace, which nobody else may use between the slices of one job.
+struct GameJob {
+  GamePhase phase = GamePhase::kIdle;  ///< what the next item does
+  GameScene scene{};                   ///< x(t) the solve started from
+  int index = 0;                       ///< next item (node, row or member) of the phase
+  int ns = 0;                          ///< |U_f*| of the game in progress
+  int best = 0;                        ///< game A: first best cut-in row so far
+  double best_q = 0.0;                 ///< its Q_l
+  int screened = 0;                    ///< pass-1 pair evaluations
+  int slices = 0;                      ///< slices run on this job
+  int units = 0;                       ///< work units run on this job (all slices)
+  GameSolution sol{};                  ///< the result: status kOk once phase == kDone
+};
+
+/// Work units of the slices (docs/game.md): one pair evaluation is collision_substeps units
+/// (its inner instants); the other work is weighted so that a unit costs about as much.
+inline constexpr int kRolloutNodeUnits = 6;         ///< one rollout node (action input, step, reward), per substep
+inline constexpr int kRowTestUnits = 2;             ///< active-row test of one cut-in sequence (setup)
+inline constexpr int kScanEntriesPerUnit = 4;       ///< entries of a Q / U_f* / argmax scan per unit
+inline constexpr int kItemUnits = 4;                ///< fixed part of every item (row bound, loop set-up)
+inline constexpr int kUnboundedQuota = 0x40000000;  ///< a quota above any whole solve (solve_game)
+
+/// Start a time-sliced solve from scene x(t): checks the input (an error leaves the job kIdle
+/// with the status in job.sol) and resets the cursor. Returns kOk or the input error.
+GameStatus game_start(const GameParams& p, const Geometry& g, const GameScene& scene, GameJob& job);
+
+/// True while job holds a started, unfinished solve.
+bool game_running(const GameJob& job);
+
+/// One slice of a started solve: runs items while the next one's bound fits `quota` work units
+/// (the first item always runs, so quota >= game_max_item_units keeps every slice <= quota).
+/// p and g must be those of game_start. Returns the units used; job.phase == kDone when finished.
+int game_run_slice(const GameParams& p, const Geometry& g, GameWorkspace& ws, GameJob& job, int quota);
+
+/// Largest work-unit bound of one item under p (any set, |U_f*| at its maximum).
+int game_max_item_units(const GameParams& p);
 
 /// Action k (clamped to [0, N-1]) of a cut-in sequence of a set.
 Action cutin_sequence_action(SetKind set, int seq, int k);
