@@ -36,8 +36,8 @@ bool is_game_instant(const Controller& c) {
 void update_belief(const ModelParams& p, CutinTracker& tr, const VehicleState& previous, const VehicleState& observed) {
   VehicleState predicted[kHypotheses];
   for (const game::Role r : kRoles) {
-    predicted[game::role_index(r)] =
-        game::step_with_action_sided(p.game, p.geometry, game::cutin_action(tr.game, r, 0), previous, p.mpc.dt_s, tr.side);
+    predicted[game::role_index(r)] = game::step_with_action_sided(p.game, p.geometry, game::cutin_action(tr.game, r, 0),
+                                                                  previous, p.mpc.dt_s, tr.side);
   }
   predicted[kStaysIndex] = stays_prediction(previous, p.mpc.dt_s);
   static_cast<void>(belief_update(tr.belief, p.estimator, observed, predicted));

@@ -68,9 +68,9 @@ struct ControllerOutput {
   qp::Result qp_nocutin{};       ///< first MPC solve (Algorithm line 3)
   qp::Result qp_cutin{};         ///< second MPC solve (Algorithm line 10), if run
   MpcFallback fallback = MpcFallback::kNone;
-  double controller_accel = 0.0;      ///< a_d the controller chose before the safety envelope
-  EnvelopeResult envelope{};          ///< the safety envelope's check of this step
-  bool graded = false;                ///< envelope holds, nobody watched brakes: MPC margin deficits closed gently (docs/mpc.md)
+  double controller_accel = 0.0;  ///< a_d the controller chose before the safety envelope
+  EnvelopeResult envelope{};      ///< the safety envelope's check of this step
+  bool graded = false;  ///< envelope holds, nobody watched brakes: MPC margin deficits closed gently (docs/mpc.md)
   bool game_deferred = false;         ///< a due game slice was moved to the next step (step budget)
   int game_slice_units = 0;           ///< work units of the game slice run in this step (0: none; <= kGameSliceUnits)
   int game_age_steps = -1;            ///< steps since the scene of the game solution in use was observed (-1: none)
@@ -102,7 +102,7 @@ struct CutinTracker {
   std::uint32_t job_step = 0;                     ///< control step of that scene
   VehicleState trajectory[2][kMpcHorizon + 1]{};  ///< predicted cut-in states per role
   int k_cross[2] = {-1, -1};                      ///< crossing step per role (eqn crossing_step)
-  bool game_pending = false;  ///< a release is due but waits (step budget, or a solve still running)
+  bool game_pending = false;   ///< a release is due but waits (step budget, or a solve still running)
   double still_since_s = 0.0;  ///< since when it has kept to its own lane's centre (docs/cutin.md)
   /// Estimator updates of the steps after a release whose solve was still running: the cut-in
   /// vehicle then follows the released game, so they are applied with its solution when it arrives.

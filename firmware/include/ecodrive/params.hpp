@@ -62,7 +62,8 @@ struct MpcParams {
   double delta_s_m = 0.0;      ///< delta_s of eqn subset_roles
   double eta = 0.03;           ///< chance-constraint level of eqn mpc_discrete
   double fallback_accel = -2.0;  ///< command when no QP solution and no plan is left [m/s^2]
-  bool graded_response = false;  ///< graded response below the margin (docs/mpc.md); off: it adds collisions in the campaign (docs/campaigns.md)
+  bool graded_response =
+      false;  ///< graded response below the margin (docs/mpc.md); off: it adds collisions in the campaign (docs/campaigns.md)
   double comfort_decel = 2.0;    ///< graded response: the braking that closes a margin deficit [m/s^2] (docs/mpc.md)
   double graded_keep_m = 1.0;    ///< graded response: the part of d_min never relaxed [m] (docs/mpc.md)
   int max_qp_iterations = 100;   ///< QP iteration cap (further limited per step by step_budget.hpp)
