@@ -7,9 +7,6 @@ namespace ecodrive::ecu {
 
 namespace {
 
-// Object slot ids 0x110..0x117 share everything but the low three bits.
-constexpr std::uint32_t kObjectIdMask = 0x7F8U;
-
 void probe_begin(const ReplayProbe& p, ReplayPhase ph) {
   if (p.begin != nullptr) { p.begin(p.self, ph); }
 }
@@ -47,7 +44,9 @@ bool control_step(EcuCore& e, const hal::CanPort& port, const ReplayProbe& probe
 bool ecu_rx_filter_passes(const hal::CanFrame& f) {
   const unsigned format_bits = static_cast<unsigned>(hal::kCanFlagFd) | static_cast<unsigned>(hal::kCanFlagBrs);
   if ((f.flags & ~format_bits) != 0U) { return false; }  // extended, RTR and error frames: not ours
-  return f.id == hal::kSilSyncId || f.id == hal::kEgoStateId || (f.id & kObjectIdMask) == hal::kObjectIds[0];
+  // The DBC's receive set of the ECU node, as the Linux runtime's kernel filters (socketcan_filters_for).
+  const int i = hal::message_index(f.id);
+  return i >= 0 && (hal::kMessages[static_cast<std::size_t>(i)].receivers & hal::node_bit(hal::NodeId::kEcu)) != 0U;
 }
 
 const char* replay_end_name(ReplayEnd r) {

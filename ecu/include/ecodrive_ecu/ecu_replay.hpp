@@ -25,8 +25,9 @@ inline constexpr std::uint64_t kEcuStepPeriodUs = 100000U;
 /// time jump in a real-time log.
 inline constexpr std::uint32_t kReplayMaxSteps = 36000U;
 
-/// True if the ECU's acceptance filter passes the frame: standard-id SilSync, EgoState and the
-/// object slots (what the Linux runtime's SocketCAN filters and an MCU's mailbox filters accept).
+/// True if the ECU's acceptance filter passes the frame: a standard-id data frame of a message the
+/// DBC names the ECU as receiver of (what the Linux runtime's SocketCAN filters and an MCU's mailbox
+/// filters accept).
 bool ecu_rx_filter_passes(const hal::CanFrame& f);
 
 /// Parts of one replayed control period that a probe may measure.
