@@ -295,7 +295,7 @@ bool solve_with_cutin(Controller& c, const ControllerInput& in, ControllerOutput
   double p_sigma = 0.0;  // P(a role in Sigma): the weight of the cut-in ahead
   // A candidate that has kept its lane for longer than max_still_s is not predicted to cut in
   // until it leaves its lane (a game that keeps putting the cut-in off, docs/cutin.md).
-  const bool put_off = (in.t_s - tr.still_since_s) > p.cutin.max_still_s;
+  const bool put_off = p.cutin.still_rule && (in.t_s - tr.still_since_s) > p.cutin.max_still_s;
   for (const game::Role r : kRoles) {
     const int i = game::role_index(r);
     prob[i] = probability(tr.belief, r);

@@ -56,7 +56,8 @@ double longest_still_prediction(const ModelParams& params) {
 }
 
 TEST(PutOffCutin, AnticipationOfACutInThatKeepsBeingPutOffIsBounded) {
-  const ModelParams p = paper_fit();
+  ModelParams p = paper_fit();
+  p.cutin.still_rule = true;  // off by default (docs/cutin.md); this test is about the rule itself
   EXPECT_LE(longest_still_prediction(p), 2.0);
 }
 
@@ -65,7 +66,7 @@ TEST(PutOffCutin, WithoutTheBoundTheControllerWaitsForItForSeconds) {
   // (off by default, docs/mpc.md) is on as in the campaign run that found the case: with it off
   // the ego's harder braking makes the agent cut in at 4.6 s instead of putting it off.
   ModelParams p = paper_fit();
-  p.cutin.max_still_s = 1000.0;
+  p.cutin.still_rule = false;
   p.mpc.graded_response = true;
   EXPECT_GT(longest_still_prediction(p), 2.0);
 }
