@@ -100,8 +100,9 @@ struct CutinParams {
   double look_behind_m = 10.0;  ///< candidate may be this far behind the ego (s_c - s_0 >= -look_behind)
   double look_ahead_m = 60.0;   ///< ... and at most this far ahead
   double blocked_gap_m = 120.0; ///< it must have a vehicle ahead in its own lane within this gap
-  bool still_rule = false;      ///< "cut-ins that never begin" (docs/cutin.md); off: adds front collisions in the campaign
-  double max_still_s = 1.5;     ///< with still_rule: a candidate keeping its lane longer than this is not predicted to cut in [s]
+  bool still_rule = false;  ///< "cut-ins that never begin" (docs/cutin.md); off: adds front collisions in the campaign
+  double max_still_s =
+      1.5;  ///< with still_rule: a candidate keeping its lane longer than this is not predicted to cut in [s]
 };
 
 /// Safety envelope (docs/safety.md): the RSS longitudinal safe distance (Shalev-Shwartz, Shammah,
