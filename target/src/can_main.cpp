@@ -47,25 +47,6 @@ struct PhaseProbe {
 };
 PhaseProbe g_probe{};
 
-std::size_t split_args(char* line, const char* (&args)[kMaxArgs]) noexcept {
-  std::size_t n = 0U;
-  bool in_word = false;
-  for (std::size_t i = 0U; (i < kCmdlineBytes) && (line[i] != '\0'); ++i) {
-    const bool space = (line[i] == ' ') || (line[i] == '\t');
-    if (space) {
-      line[i] = '\0';
-      in_word = false;
-    } else if (!in_word) {
-      in_word = true;
-      if (n < kMaxArgs) { args[n] = &line[i]; }
-      ++n;
-    } else {
-      // inside a word
-    }
-  }
-  return n;
-}
-
 void print_kv(const char* key, std::uint64_t value) noexcept { sh_print_kv("ecodrive-target: ", key, value); }
 
 bool is_space(char c) noexcept { return (c == ' ') || (c == '\t') || (c == '\r'); }
@@ -172,7 +153,7 @@ void probe_step_done(void* self, std::uint32_t step) {
 ImageExit run() noexcept {
   static char cmdline[kCmdlineBytes] = {};
   const char* args[kMaxArgs] = {};
-  if (!sh_get_cmdline(cmdline, sizeof(cmdline)) || (split_args(cmdline, args) != kMaxArgs)) {
+  if (!sh_get_cmdline(cmdline, sizeof(cmdline)) || (split_args(cmdline, sizeof(cmdline), args) != kMaxArgs)) {
     sh_write0(
         "ecodrive-target: usage: <image> <in.log> <out.log> <profile.csv> <key file> <config word> "
         "<lockstep|realtime>\n");

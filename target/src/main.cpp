@@ -22,26 +22,6 @@ constexpr std::size_t kCmdlineBytes = 512U;
 constexpr std::size_t kMaxArgs = 4U;
 constexpr std::uint32_t kProfileFields = 1U + kProfileParts;  // step index + one count per part
 
-// Split the command line in place into at most kMaxArgs whitespace-separated words.
-std::size_t split_args(char* line, const char* (&args)[kMaxArgs]) noexcept {
-  std::size_t n = 0U;
-  bool in_word = false;
-  for (std::size_t i = 0U; (i < kCmdlineBytes) && (line[i] != '\0'); ++i) {
-    const bool space = (line[i] == ' ') || (line[i] == '\t');
-    if (space) {
-      line[i] = '\0';
-      in_word = false;
-    } else if (!in_word) {
-      in_word = true;
-      if (n < kMaxArgs) { args[n] = &line[i]; }
-      ++n;
-    } else {
-      // inside a word
-    }
-  }
-  return n;
-}
-
 void print_kv(const char* key, std::uint64_t value) noexcept {
   char digits[kU64Digits] = {};
   sh_write0("ecodrive-target: ");
@@ -60,7 +40,7 @@ bool write_header(ShHandle h, TraceKind kind, std::uint32_t fields) noexcept {
 ImageExit run() noexcept {
   static char cmdline[kCmdlineBytes] = {};
   const char* args[kMaxArgs] = {nullptr, nullptr, nullptr, nullptr};
-  if (!sh_get_cmdline(cmdline, sizeof(cmdline)) || (split_args(cmdline, args) != kMaxArgs)) {
+  if (!sh_get_cmdline(cmdline, sizeof(cmdline)) || (split_args(cmdline, sizeof(cmdline), args) != kMaxArgs)) {
     sh_write0("ecodrive-target: usage: <image> <input.trace> <output.trace> <profile.trace>\n");
     return ImageExit::kBadArguments;
   }

@@ -1,5 +1,6 @@
 #pragma once
-// Minimal number formatting for the ECU console (newlib's printf would pull in malloc).
+// Minimal text handling for the ECU console: number formatting (newlib's printf would pull in
+// malloc) and the semihosting command line's words.
 
 #include <cstddef>
 #include <cstdint>
@@ -21,6 +22,28 @@ inline const char* format_u64(char (&buf)[kU64Digits], std::uint64_t v) noexcept
   for (std::size_t i = 0U; i < n; ++i) { buf[i] = rev[n - 1U - i]; }
   buf[n] = '\0';
   return buf;
+}
+
+/// Split the first `bytes` characters of a command line in place into whitespace-separated words:
+/// the first N go to args; returns how many words there are (more than N: the rest are not stored).
+template <std::size_t N>
+std::size_t split_args(char* line, std::size_t bytes, const char* (&args)[N]) noexcept {
+  std::size_t n = 0U;
+  bool in_word = false;
+  for (std::size_t i = 0U; (i < bytes) && (line[i] != '\0'); ++i) {
+    const bool space = (line[i] == ' ') || (line[i] == '\t');
+    if (space) {
+      line[i] = '\0';
+      in_word = false;
+    } else if (!in_word) {
+      in_word = true;
+      if (n < N) { args[n] = &line[i]; }
+      ++n;
+    } else {
+      // inside a word
+    }
+  }
+  return n;
 }
 
 }  // namespace ecodrive::target
